@@ -217,10 +217,59 @@ def test_chord_option_reproduces_giraffe_leak_and_agrees_in_sliding():
     per_step = radius * (step / radius) ** 2 * math.sin(math.atan(slope)) / 2
     assert np.linalg.norm(out[L.F_GT:L.F_GT + 3]) == pytest.approx(n * per_step, rel=0.05)
     gaps = []
-    for form in ("chord", "first_order"):
+    for form in ("chord", "trapezoidal", "end_tangent"):
         law = ContactLaw(normal_penalty=1e8, tangential_penalty=1.0, friction=1e9, tangential_gap=form)
         pair, centre, _, _ = _rolling_pair(0.05, law)
         _, _, _, out = _slide(pair, centre, np.arange(1, 101) * 1e-4)
         gaps.append(out[L.F_GT:L.F_GT + 3].copy())
     np.testing.assert_allclose(gaps[0], gaps[1], atol=1e-12)
+    np.testing.assert_allclose(gaps[0], gaps[2], atol=1e-12)
     assert gaps[0][0] == pytest.approx(1e-2, rel=1e-9)
+
+
+def _yawing_roll(rule, n_steps, duration=0.06, yaw_rate=0.5, speed=15.0, substeps=1):
+    """Roll the cone with a yaw growing at ``yaw_rate`` [rad/s]; returns the tangential gap of
+    the pair (rule ``rule``) and the trapezoidal integral of P(v_A - v_B) over ``substeps``
+    sub-intervals per step (from the rigid-body velocities, independent of the gap update)."""
+    law = ContactLaw(normal_penalty=1e8, tangential_penalty=1.0, friction=1e9, tangential_gap=rule)
+    pair, centre, radius, _ = _rolling_pair(0.05, law)
+    pair.reset_history()
+    spin = speed / radius
+    integral, prev_rate = np.zeros(3), None
+    dt = duration / (n_steps * substeps)
+    for k in range(n_steps * substeps + 1):
+        t = k * dt
+        c = centre + [speed * t, 0.0, 0.0]
+        q = rot_z(yaw_rate * t) @ rot_y(spin * t)
+        omega = np.array([0.0, 0.0, yaw_rate]) + rot_z(yaw_rate * t) @ np.array([0.0, spin, 0.0])
+        if k % substeps == 0:
+            status, out = pair.step(c, q, ZERO, I3, [speed, 0, 0], omega)
+            assert status == L.PENETRATED
+            gap = out[L.F_GT:L.F_GT + 3].copy()
+        geo = pair.solve(c, q, ZERO, I3)
+        n_vec, pa = geo.normal, geo.point_a
+        va = np.array([speed, 0, 0]) + np.cross(omega, pa - c)
+        rate = va - (va @ n_vec) * n_vec
+        if prev_rate is not None:
+            integral += 0.5 * (rate + prev_rate) * dt
+        prev_rate = rate
+    return gap, integral
+
+
+def test_trapezoidal_gap_update_is_second_order_in_time():
+    """A wheel rolling while it yaws (the tangents at the contact turn during each step).
+
+    Observed order from the differences of successive halvings (8, 16, 32 steps): the
+    update with step-end tangents ("end_tangent") is first order (per step ½ V psi' dt²:
+    the yaw half a step ahead), the trapezoidal update second order.  Both converge to
+    the time integral of the slip velocity P(v_A - v_B), computed from the rigid-body
+    velocities on a 16 x finer grid (measured: 1.1e-5 relative for the trapezoidal
+    update at 64 steps; the gap follows the turning normal by rotation, the plain
+    integral does not, a difference of that order)."""
+    _, reference = _yawing_roll("trapezoidal", 64, substeps=16)
+    for rule, expected in (("end_tangent", 1.0), ("trapezoidal", 2.0)):
+        gaps = [_yawing_roll(rule, n)[0] for n in (8, 16, 32)]
+        diffs = [np.linalg.norm(gaps[i] - gaps[i + 1]) for i in range(2)]
+        assert math.log2(diffs[0] / diffs[1]) == pytest.approx(expected, abs=0.05)
+    finest = _yawing_roll("trapezoidal", 64)[0]
+    assert np.linalg.norm(finest - reference) < 1e-4 * np.linalg.norm(reference)

@@ -29,5 +29,5 @@ def test_chord_update_makes_a_dt_dependent_numerical_creep():
         sigma[dt] = result.metrics().growth_rate
     assert sigma[1e-3] > 0.005  # grows, where the converged model is neutral
     assert sigma[2e-3] / sigma[1e-3] == pytest.approx(2.0, rel=0.1)  # proportional to dt
-    first_order = simulate(ws, nl.replace(tangential_gap="first_order", time_step=1e-3, output_step=1e-3))
+    first_order = simulate(ws, nl.replace(tangential_gap="trapezoidal", time_step=1e-3, output_step=1e-3))
     assert np.mean(first_order.column("left_tread_stick") == 0.0) < 0.05  # rolls (stick)

@@ -66,6 +66,11 @@ def default_options(trust=None, surfaces=(), tol=1e-12, max_iter=50, band=1e-6, 
     return o
 
 
+#: Names of the tangential-gap updates (module railstab.contact.kernels.laws) and their codes.
+TANGENTIAL_GAP_RULES = {"trapezoidal": L.TANGENT_TRAPEZOIDAL, "end_tangent": L.TANGENT_FIRST_ORDER,
+                        "chord": L.TANGENT_CHORD}
+
+
 @dataclass(frozen=True)
 class ContactLaw:
     """Normal and tangential contact law parameters.
@@ -88,8 +93,12 @@ class ContactLaw:
         Barrier law: force starts at gap g_b [m], polynomial exponent n >= 2 [-],
         linear below factor·g_b (0 < factor < 1).
     tangential_gap : str
-        "first_order" (default: rigid rolling gives no gap at any step size) or
-        "chord" (GIRAFFE's Γ_A(ζ_old) - Γ_B(θ_old), as in the paper's runs).
+        Update of the tangential gap, one of :data:`TANGENTIAL_GAP_RULES`:
+        "trapezoidal" (default: first order in the coordinate step, tangents
+        averaged over the time step; second order in time, and rigid rolling
+        gives no gap at any step size), "end_tangent" (the same with the
+        tangents at the step end: a first-order error in time) or "chord"
+        (GIRAFFE's Γ_A(ζ_old) - Γ_B(θ_old), as in the paper's runs).
     """
 
     normal_penalty: float = 1.0e8
@@ -101,7 +110,7 @@ class ContactLaw:
     barrier_gap: float = 1e-5
     barrier_exponent: float = 2.0
     barrier_factor: float = 0.5
-    tangential_gap: str = "first_order"
+    tangential_gap: str = "trapezoidal"
 
     def to_array(self):
         """Law vector for the kernels (layout ``L_*``), validated."""
@@ -119,10 +128,11 @@ class ContactLaw:
                 raise RailstabInputError("barrier_exponent", self.barrier_exponent, "a finite number >= 2")
             if not 0.0 < self.barrier_factor < 1.0:
                 raise RailstabInputError("barrier_factor", self.barrier_factor, "a number in (0, 1)")
-        if self.tangential_gap not in ("first_order", "chord"):
-            raise RailstabInputError("tangential_gap", self.tangential_gap, "'first_order' or 'chord'")
+        if self.tangential_gap not in TANGENTIAL_GAP_RULES:
+            raise RailstabInputError("tangential_gap", self.tangential_gap,
+                                     f"one of {', '.join(TANGENTIAL_GAP_RULES)}")
         a = np.zeros(L.LAW_SIZE)
-        a[L.L_TANGENT_GAP] = L.TANGENT_CHORD if self.tangential_gap == "chord" else L.TANGENT_FIRST_ORDER
+        a[L.L_TANGENT_GAP] = TANGENTIAL_GAP_RULES[self.tangential_gap]
         a[L.L_EPS_N], a[L.L_C_N] = self.normal_penalty, self.normal_damping
         a[L.L_EPS_T], a[L.L_C_T], a[L.L_MU] = self.tangential_penalty, self.tangential_damping, self.friction
         a[L.L_NORMAL_LAW] = L.NORMAL_BARRIER if self.normal_law == "barrier" else L.NORMAL_LINEAR

@@ -25,15 +25,15 @@ import dataclasses
 import math
 from dataclasses import dataclass, fields
 
+from railstab.contact.pair import TANGENTIAL_GAP_RULES
 from railstab.errors import RailstabInputError
 from railstab.params.fields import FieldSpec, resolve_name
 
 _POS = dict(lower=0.0, lower_open=True)
 _NONNEG = dict(lower=0.0)
 
-#: Tangential-gap updates of railstab.contact: its first-order form (exact in rolling)
-#: or GIRAFFE's chord form (the exact old material points, as in the paper's runs).
-TANGENTIAL_GAP_UPDATES = ("first_order", "chord")
+#: Tangential-gap updates of railstab.contact (:data:`railstab.contact.pair.TANGENTIAL_GAP_RULES`).
+TANGENTIAL_GAP_UPDATES = tuple(TANGENTIAL_GAP_RULES)
 
 #: Tangential laws at the master-master contact: the paper's Coulomb-penalty law
 #: (railstab.contact) or a creep law of railstab.creep on the contact-point creepages.
@@ -122,9 +122,11 @@ class NonlinearParams:
     flange_clearance, flange_angle, flange_height, tread_width : float
         Wheel profile [m, rad, m, m]; see the module docstring.
     tangential_gap : str
-        Tangential-gap update, one of :data:`TANGENTIAL_GAP_UPDATES`: "first_order"
-        (default) or "chord" (GIRAFFE's, which leaves a spurious slip of order
-        rho Omega^2 dt sin(delta) / 2 in rolling: a numerical creep that depends on dt).
+        Tangential-gap update, one of :data:`TANGENTIAL_GAP_UPDATES`: "trapezoidal"
+        (default; second order in dt), "end_tangent" (tangents at the step end: the
+        growth rate carries an error -omega^2 dt / 2) or "chord" (GIRAFFE's, which
+        leaves a spurious slip of order rho Omega^2 dt sin(delta) / 2 in rolling: a
+        numerical creep that depends on dt).
     lateral_damping, yaw_damping : float
         c_y [N s/m], c_psi [N m s/rad] of the suspension to the frame moving at V
         (its stiffnesses are the wheelset's k_y, k_psi).
@@ -173,7 +175,7 @@ class NonlinearParams:
     flange_angle: float = math.radians(70.0)
     flange_height: float = 0.028
     tread_width: float = 0.065
-    tangential_gap: str = "first_order"
+    tangential_gap: str = "trapezoidal"
     lateral_damping: float = 0.0
     yaw_damping: float = 0.0
     bump_stop_clearance: float = 0.0

@@ -20,8 +20,12 @@ cylinder) and leave a gap of order ρ Δφ² sin γ per step in pure rolling; th
 first-order form is the time integral of the exact slip rate
 -(Γ_A,α ζ̇^α - Γ_B,β θ̇^β) = P(v_A - v_B), so rigid rolling without slip gives
 no gap for any step size (the chord form remains available,
-``TANGENT_CHORD``, to reproduce GIRAFFE).  R is the smallest rotation taking
-n_old to n.
+``TANGENT_CHORD``, to reproduce GIRAFFE).  The tangents Γ_A,α, Γ_B,β are the
+average of those at the last step and at this one (``TANGENT_TRAPEZOIDAL``, the
+trapezoidal rule of that time integral: second order in the time step); with the
+step-end tangents alone (``TANGENT_FIRST_ORDER``, "end_tangent") the slip of a
+yawing wheel is computed with the yaw half a step ahead, a first-order error
+(:func:`trapezoidal_drift`).  R is the smallest rotation taking n_old to n.
 Elastic predictor f_t = -ε_T g_t - c_T P(v_A - v_B); Coulomb check
 |f_t| <= μ f_n; on slip f_t is scaled to μ f_n and the stored gap to
 μ f_n / ε_T along f_t (radial return).
@@ -125,18 +129,47 @@ def chord_drift(sa, pos_a, rot_a, sb, pos_b, rot_b, x_old, drift):
 
 
 @njit(cache=True)
+def _coordinate_steps(sa, sb, x, x_old):
+    """(ζ_old - ζ, θ_old - θ) per coordinate, periodic differences wrapped."""
+    return (_wrapped_difference(x_old[0], x[0], sa[L.S_PERIOD1]),
+            _wrapped_difference(x_old[1], x[1], sa[L.S_PERIOD2]),
+            _wrapped_difference(x_old[2], x[2], sb[L.S_PERIOD1]),
+            _wrapped_difference(x_old[3], x[3], sb[L.S_PERIOD2]))
+
+
+@njit(cache=True)
 def material_drift_rows(sa, ra, sb, rb, x, x_old, drift):
     """d_A - d_B = Γ_A,α (ζ_old - ζ)^α - Γ_B,β (θ_old - θ)^β from the world rows at ``x`` [m].
 
     The previous material points relative to the current contact points, to first
     order (periodic coordinate differences wrapped).
     """
-    da1 = _wrapped_difference(x_old[0], x[0], sa[L.S_PERIOD1])
-    da2 = _wrapped_difference(x_old[1], x[1], sa[L.S_PERIOD2])
-    db1 = _wrapped_difference(x_old[2], x[2], sb[L.S_PERIOD1])
-    db2 = _wrapped_difference(x_old[3], x[3], sb[L.S_PERIOD2])
+    da1, da2, db1, db2 = _coordinate_steps(sa, sb, x, x_old)
     for i in range(3):
         drift[i] = ra[1, i] * da1 + ra[2, i] * da2 - rb[1, i] * db1 - rb[2, i] * db2
+
+
+@njit(cache=True)
+def trapezoidal_drift(sa, ra, sb, rb, x, history, drift):
+    """d_A - d_B with the tangents averaged between the last step and this one [m].
+
+    Notes
+    -----
+    The slip of a step is the time integral -∫ (Γ_A,α ζ̇^α - Γ_B,β θ̇^β) dt
+    (module Notes).  :func:`material_drift_rows` evaluates the tangents at the
+    step end, a one-sided rule whose error per step is ½ (dΓ_A,α/dt) Δt Δζ^α:
+    for the rolling wheel that is the yaw rate times the rolling distance, i.e.
+    the lateral slip is computed with the yaw half a step ahead, a first-order
+    error in Δt (an artificial creep damping ε_T Δt / 2).  The trapezoidal rule,
+    ½ (Γ_old + Γ) Δx with the tangents stored at the last step
+    (``H_TANGENTS``), is second order.
+    """
+    da1, da2, db1, db2 = _coordinate_steps(sa, sb, x, history[L.H_COORDS:L.H_COORDS + 4])
+    old = history[L.H_TANGENTS:L.H_TANGENTS + 12]
+    for i in range(3):
+        now = ra[1, i] * da1 + ra[2, i] * da2 - rb[1, i] * db1 - rb[2, i] * db2
+        before = old[i] * da1 + old[3 + i] * da2 - old[6 + i] * db1 - old[9 + i] * db2
+        drift[i] = 0.5 * (now + before)
 
 
 @njit(cache=True)
@@ -240,13 +273,13 @@ def contact_step(sa, pos_a, rot_a, vel_a, omega_a, sb, pos_b, rot_b, vel_b, omeg
     gap_rate = vrel[0] * n[0] + vrel[1] * n[1] + vrel[2] * n[2]
     fn = normal_force(out[L.G_GAP], gap_rate, law)
     out[L.F_GN_RATE] = gap_rate
-    _reset_history(x, n, history_out)
+    _reset_history(x, n, ws[0][1], ws[0][2], history_out)
     if fn <= 0.0:
         return status
     gt, ft, store = np.zeros(3), np.empty(3), np.empty(3)
     if was_in_contact:
         tangential_gap(sa, pos_a, rot_a, ws[0][1], sb, pos_b, rot_b, ws[0][2], x, n, history_in,
-                       law[L.L_TANGENT_GAP] == L.TANGENT_CHORD, gt)
+                       int(law[L.L_TANGENT_GAP]), gt)
     project_tangent(n, vrel)
     stick, slip = coulomb(gt, vrel, fn, law, ft, store)
     _assemble(fn, n, ft, gt, pos_a, pos_b, out)
@@ -269,18 +302,21 @@ def _relative_velocity(vel_a, omega_a, pos_a, vel_b, omega_b, pos_b, out):
 
 
 @njit(cache=True)
-def tangential_gap(sa, pos_a, rot_a, ra, sb, pos_b, rot_b, rb, x, n, history, chord, gt):
+def tangential_gap(sa, pos_a, rot_a, ra, sb, pos_b, rot_b, rb, x, n, history, rule, gt):
     """g_t = R(n_old -> n) g_t,old + P(n)(d_A - d_B) (module Notes) into ``gt`` [m].
 
     ``ra``, ``rb``: world rows of A and B at the current coordinates ``x``;
-    ``chord``: use GIRAFFE's chord Γ_A(ζ_old) - Γ_B(θ_old) instead of the
-    first-order drift.
+    ``rule``: ``TANGENT_TRAPEZOIDAL`` (tangents averaged over the step),
+    ``TANGENT_FIRST_ORDER`` (tangents at the step end) or ``TANGENT_CHORD``
+    (GIRAFFE's chord Γ_A(ζ_old) - Γ_B(θ_old)).
     """
     drift = np.empty(3)
     rotate_to_normal(history[L.H_NORMAL:L.H_NORMAL + 3], n, history[L.H_GT:L.H_GT + 3], gt)
     x_old = history[L.H_COORDS:L.H_COORDS + 4]
-    if chord:
+    if rule == L.TANGENT_CHORD:
         chord_drift(sa, pos_a, rot_a, sb, pos_b, rot_b, x_old, drift)
+    elif rule == L.TANGENT_TRAPEZOIDAL:
+        trapezoidal_drift(sa, ra, sb, rb, x, history, drift)
     else:
         material_drift_rows(sa, ra, sb, rb, x, x_old, drift)
     for i in range(3):
@@ -308,14 +344,18 @@ def _assemble(fn, n, ft, gt, pos_a, pos_b, out):
 
 
 @njit(cache=True)
-def _reset_history(x, n, history_out):
-    """History of a pair not (or not yet) in contact: coordinates and normal, no gap."""
+def _reset_history(x, n, ra, rb, history_out):
+    """History of a pair not (or not yet) in contact: coordinates, normal and tangents, no gap."""
     history_out[L.H_VALID] = 0.0
     for k in range(4):
         history_out[L.H_COORDS + k] = x[k]
     for i in range(3):
         history_out[L.H_NORMAL + i] = n[i]
         history_out[L.H_GT + i] = 0.0
+        history_out[L.H_TANGENTS + i] = ra[1, i]
+        history_out[L.H_TANGENTS + 3 + i] = ra[2, i]
+        history_out[L.H_TANGENTS + 6 + i] = rb[1, i]
+        history_out[L.H_TANGENTS + 9 + i] = rb[2, i]
 
 
 @njit(cache=True)

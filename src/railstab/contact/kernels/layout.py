@@ -74,8 +74,9 @@ L_BARRIER_FACTOR = 8  #: barrier law: the polynomial part spans factor·g_b < g 
 L_TANGENT_GAP = 9  #: tangential gap update: TANGENT_FIRST_ORDER (default) or TANGENT_CHORD
 LAW_SIZE = 10
 
-TANGENT_FIRST_ORDER = 0  #: previous material points to first order (exact for rolling)
+TANGENT_FIRST_ORDER = 0  #: previous material points to first order, tangents at the step end
 TANGENT_CHORD = 1        #: GIRAFFE's chord Γ_A(ζ_old) - Γ_B(θ_old) (as in the paper)
+TANGENT_TRAPEZOIDAL = 2  #: first order in space, tangents averaged over the step (default)
 
 NORMAL_LINEAR = 0
 NORMAL_BARRIER = 1
@@ -87,7 +88,8 @@ H_NORMAL = 5       #: 3 slots: normal at the last committed step
 H_GT = 8           #: 3 slots: stored (elastic) tangential gap [m]
 H_DISSIPATION = 11  #: cumulative frictional dissipation [J]
 H_SLIP = 12        #: cumulative slip distance [m]
-HISTORY_SIZE = 14
+H_TANGENTS = 14    #: 12 slots: world tangents Γ_A,1, Γ_A,2, Γ_B,1, Γ_B,2 at the last step [m/unit]
+HISTORY_SIZE = 26
 
 # --- output of a contact step (geometry + forces) --------------------------
 F_GEOM = 0                 #: GEOM_SIZE slots: the geometry above
