@@ -4,17 +4,80 @@ Per wheel two surfaces of revolution (tread cone and flank cone, one straight
 profile segment each), so that tread and flank can touch the rail at the same
 time (a two-point contact at the concave corner); per rail the extrusion of a
 circle.  Pairs: left tread, left flank, right tread, right flank.
+
+:class:`ContactPair` and :func:`pair_table` describe the pairs of any model to
+the kernel (the conical model's four here, the pieces of a real profile in
+:mod:`railstab.profiles.nonlinear`).
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from railstab.contact.pair import ContactLaw, default_options
 from railstab.contact.profiles import Segment
 from railstab.contact.surfaces import RevolutionSurface, circular_rail
+from railstab.dynamics import kernel as K
+from railstab.errors import RailstabInputError
+
+#: Names of the conical model's pairs (output-column prefixes), in kernel order.
+CONICAL_PAIRS = ("left_tread", "left_flank", "right_tread", "right_flank")
+WHEELS = ("left", "right")
+ROLES = ("tread", "flange")
+
+
+@dataclass(frozen=True)
+class ContactPair:
+    """One wheel-part / rail contact pair of the kernel.
+
+    Attributes
+    ----------
+    name : str
+        Output-column prefix (``<name>_normal_force_N``...).
+    wheel : str
+        ``"left"`` or ``"right"``.
+    rail : int
+        Row of the pair's rail in the model's rail surfaces.
+    role : str
+        ``"tread"`` (its local problem must always have a contact point) or
+        ``"flange"`` (its contact is the flange-contact event).
+    guess : tuple of float
+        Geometric first guess (t_wheel at y = 0 [m], dt_wheel/dy [-], t_rail [m]),
+        see :func:`railstab.dynamics.kernel.first_guess`.
+    window : float
+        Broad phase: the pair is solved while side * y > window, side = +1 for the
+        left wheel, -1 for the right [m] (-inf: always).
+    """
+
+    name: str
+    wheel: str
+    rail: int
+    role: str
+    guess: tuple
+    window: float = -math.inf
+
+    def __post_init__(self):
+        if self.wheel not in WHEELS:
+            raise RailstabInputError("pair wheel", self.wheel, "'left' or 'right'")
+        if self.role not in ROLES:
+            raise RailstabInputError("pair role", self.role, "'tread' or 'flange'")
+        if len(self.guess) != 3 or not all(math.isfinite(float(v)) for v in self.guess):
+            raise RailstabInputError("pair guess", self.guess, "three finite numbers (t_wheel, dt/dy, t_rail)")
+
+
+def pair_table(pairs) -> np.ndarray:
+    """The kernel's pair table (n, PAIR_SIZE) (layout ``P_*`` of :mod:`railstab.dynamics.kernel`)."""
+    table = np.zeros((len(pairs), K.PAIR_SIZE))
+    for k, pair in enumerate(pairs):
+        table[k, K.P_T_WHEEL:K.P_T_RAIL + 1] = pair.guess
+        table[k, K.P_WHEEL] = K.WHEEL_LEFT if pair.wheel == "left" else K.WHEEL_RIGHT
+        table[k, K.P_RAIL] = pair.rail
+        table[k, K.P_ROLE] = K.ROLE_TREAD if pair.role == "tread" else K.ROLE_FLANGE
+        table[k, K.P_WINDOW] = pair.window
+    return table
 
 #: Local-solver settings: step tolerance [m], iterations per attempt, range band
 #: [m or rad], first-guess grid; the trust radius is railstab.contact's default.
@@ -71,6 +134,15 @@ def law_vector(nonlinear) -> np.ndarray:
                       tangential_gap=nonlinear.tangential_gap).to_array()
 
 
+def conical_pairs(geometry, rail_radius: float, flank_window: float) -> list:
+    """The conical model's four :class:`ContactPair` (flank pairs solved from ``flank_window`` [m])."""
+    guess = first_guess_table(geometry, rail_radius)
+    return [ContactPair(name, wheel, rail, role, tuple(guess[k]), flank_window if role == "flange" else -math.inf)
+            for k, (name, wheel, rail, role) in enumerate(zip(
+                CONICAL_PAIRS, ("left", "left", "right", "right"), (0, 0, 1, 1),
+                ("tread", "flange", "tread", "flange")))]
+
+
 def first_guess_table(geometry, rail_radius: float) -> np.ndarray:
     """Geometric starting coordinates per pair: (t_wheel at y = 0, dt_wheel/dy, t_rail).
 
@@ -93,7 +165,8 @@ def first_guess_table(geometry, rail_radius: float) -> np.ndarray:
     return table
 
 
-def _stack(surfaces) -> np.ndarray:
+def stack_surfaces(surfaces) -> np.ndarray:
+    """Surface vectors of :mod:`railstab.contact` surfaces as rows of one array (zero-padded)."""
     size = max(s.data.size for s in surfaces)
     out = np.zeros((len(surfaces), size))
     for k, s in enumerate(surfaces):
@@ -101,17 +174,20 @@ def _stack(surfaces) -> np.ndarray:
     return out
 
 
-def build_contact_arrays(geometry, nonlinear) -> dict:
-    """Flat arrays for the kernel: ``wheels`` (4, S), ``rails`` (2, S), rail pose, options, law."""
+def build_contact_arrays(geometry, nonlinear, flank_window: float) -> dict:
+    """Flat arrays for the kernel: ``wheels`` (4, S), ``rails`` (2, S), rail pose, options, law,
+    the pair table ``guess`` (flank pairs solved from ``flank_window`` [m]) and the pair names."""
     length = nonlinear.speed * nonlinear.duration
     wheels = wheel_surfaces(geometry)
     rails = rail_surfaces(geometry, nonlinear.rail_radius, length)
+    pairs = conical_pairs(geometry, nonlinear.rail_radius, flank_window)
     return {
-        "wheels": _stack(wheels),
-        "rails": _stack(rails),
+        "wheels": stack_surfaces(wheels),
+        "rails": stack_surfaces(rails),
         "rail_pos": np.zeros(3),
         "rail_rot": np.eye(3),
         "options": solver_options(wheels + rails),
         "law": law_vector(nonlinear),
-        "guess": first_guess_table(geometry, nonlinear.rail_radius),
+        "guess": pair_table(pairs),
+        "pair_names": tuple(p.name for p in pairs),
     }

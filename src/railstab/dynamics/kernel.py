@@ -27,9 +27,13 @@ The longitudinal motion is prescribed: x = x0 + V t, so the longitudinal
 component of the resultant force is taken by the constraint.
 
 Flat-array layouts (slots named below): ``state`` (``ST_*``), ``model``
-(``M_*``); the contact arrays follow :mod:`railstab.contact.kernels.layout`.
-Pairs 0..3 are left tread, left flank, right tread, right flank (wheel = body A,
-rail = body B, fixed).
+(``M_*``), the pair table ``guess`` (``P_*``); the contact arrays follow
+:mod:`railstab.contact.kernels.layout`.  The model defines n contact pairs
+(wheel = body A, rail = body B, fixed), one row of the pair table each: the
+wheel it belongs to, the rail it touches, its role (tread or flange part), the
+broad-phase window and the geometric first guess.  The conical model has four:
+left tread, left flank, right tread, right flank; a real profile has several
+pieces per wheel (:mod:`railstab.profiles.nonlinear`).
 """
 
 from __future__ import annotations
@@ -94,7 +98,7 @@ M_Y_FALL = 11       #: |y| beyond which a wheel has left its tread [m]
 M_RISE = 12         #: rise of a wheel above its settled height meaning derailment [m]
 M_Z_REF = 13        #: settled height of the axle centre [m]
 M_HALF = 14         #: l [m]
-M_FLANK_WINDOW = 15  #: |y| from which the flank pairs are solved [m]
+#: slot 15 is unused (the flank window is per pair now: ``P_WINDOW``)
 M_CY = 16           #: lateral suspension damping [N s/m]
 M_CPSI = 17         #: yaw suspension damping [N m s/rad]
 M_BUMP_CLEARANCE = 18  #: lateral play before the bump stop acts [m]
@@ -119,8 +123,28 @@ TANGENTIAL_CREEP = 1    #: creep law of railstab.creep at the master-master cont
 #: Creep-law codes, in the order of railstab.creep.LAWS.
 CREEP_LINEAR, CREEP_SHE, CREEP_POLACH, CREEP_FASTSIM = 0, 1, 2, 3
 
+# --- pair table: one row per contact pair (the ``guess`` argument) -------------
+P_T_WHEEL = 0   #: first guess: wheel profile parameter at y = 0 [m]
+P_DT_WHEEL = 1  #: first guess: its derivative with respect to y [-]
+P_T_RAIL = 2    #: first guess: rail profile parameter [m]
+P_WHEEL = 3     #: wheel of the pair: WHEEL_LEFT or WHEEL_RIGHT
+P_RAIL = 4      #: row of the pair's rail in ``rails``
+P_ROLE = 5      #: ROLE_TREAD or ROLE_FLANGE
+P_WINDOW = 6    #: broad phase: the pair is solved while side * y > window (side +1 left, -1 right) [m]
+PAIR_SIZE = 7
+
+WHEEL_LEFT, WHEEL_RIGHT = 0, 1
+#: Roles: a tread part must always find its contact point (an intersection or a
+#: non-contact stationary point is a solver failure); a flange part's contact is
+#: the flange-contact event and its local problem may fail while it is separated.
+ROLE_TREAD, ROLE_FLANGE = 0, 1
+
+#: Pairs of the conical model (:mod:`railstab.dynamics.contact_model`): left tread,
+#: left flank, right tread, right flank; wheel and role columns of their pair table.
 N_PAIRS = 4
-_FLANK = (False, True, False, True)
+_CONICAL_TABLE = np.zeros((N_PAIRS, PAIR_SIZE))
+_CONICAL_TABLE[:, P_WHEEL] = WHEEL_LEFT, WHEEL_LEFT, WHEEL_RIGHT, WHEEL_RIGHT
+_CONICAL_TABLE[:, P_ROLE] = ROLE_TREAD, ROLE_FLANGE, ROLE_TREAD, ROLE_FLANGE
 
 
 @njit(cache=True)
@@ -137,22 +161,25 @@ def _cross_add(r, f, tau):
 
 
 @njit(cache=True)
-def _flank_needed(k, y, model):
-    """Broad phase: a flank pair is solved only when its wheel is near flange contact."""
-    if k == 1:
-        return y > model[M_FLANK_WINDOW]
-    if k == 3:
-        return -y > model[M_FLANK_WINDOW]
-    return True
+def _side(pair):
+    """+1 for a pair of the left wheel, -1 for the right one."""
+    return 1.0 if pair[P_WHEEL] == WHEEL_LEFT else -1.0
+
+
+@njit(cache=True)
+def _pair_needed(pair, y):
+    """Broad phase: a pair is solved only when its wheel is within its window
+    (the conical flank pairs: near flange contact; tread pairs: always, window -inf)."""
+    return _side(pair) * y > pair[P_WINDOW]
 
 
 @njit(cache=True)
 def first_guess(guess, pos, q, x):
     """Geometric start of a pair: wheel profile point guess[0] + guess[1] y at the
     wheel's lowest point (spin-dependent material angle), rail point guess[2] at x."""
-    x[0] = guess[0] + guess[1] * pos[1]
+    x[0] = guess[P_T_WHEEL] + guess[P_DT_WHEEL] * pos[1]
     x[1] = math.atan2(-q[2, 0], q[2, 2])
-    x[2] = guess[2]
+    x[2] = guess[P_T_RAIL]
     x[3] = pos[0]
 
 
@@ -167,25 +194,26 @@ def contact_wrench(state, omega, model, wheels, rails, rail_pos, rail_rot, guess
     omega : ndarray (3,)
         Angular velocity of the wheelset, global [rad/s].
     model : ndarray (MODEL_SIZE,)
-    wheels : ndarray (4, S)
-        Surface vectors of the pairs' wheel segments.
-    rails : ndarray (2, S)
-        Surface vectors of the left and right rail.
+    wheels : ndarray (n, S)
+        Surface vectors of the pairs' wheel parts.
+    rails : ndarray (n_rails, S)
+        Surface vectors of the rails.
     rail_pos, rail_rot : ndarray (3,), (3, 3)
         Pose of the rails (fixed).
-    guess : ndarray (4, 3)
-        Geometric start per pair (see :func:`first_guess`).
-    coords : ndarray (4, 4)
+    guess : ndarray (n, PAIR_SIZE)
+        Pair table (layout ``P_*``): wheel, rail, role, broad-phase window and
+        geometric start per pair (see :func:`first_guess`).
+    coords : ndarray (n, 4)
         Convective coordinates per pair (warm start in, solution out).
     options, law : ndarray
         Local-solver options and contact-law parameters.
-    history : ndarray (4, HISTORY_SIZE)
+    history : ndarray (n, HISTORY_SIZE)
         Committed tangential history per pair (read only here).
-    trial : ndarray (4, HISTORY_SIZE)
+    trial : ndarray (n, HISTORY_SIZE)
         Output: the history after this evaluation (commit it when the step is accepted).
-    pair_out : ndarray (4, OUT_SIZE)
+    pair_out : ndarray (n, OUT_SIZE)
         Output per pair (geometry and forces).
-    status : ndarray (4,) int
+    status : ndarray (n,) int
         Output: status per pair (``L.SEPARATED``...; -1 = not solved, too far).
     force, torque : ndarray (3,)
         Output: resultant contact force [N] and moment about the axle centre [N m].
@@ -203,8 +231,8 @@ def contact_wrench(state, omega, model, wheels, rails, rail_pos, rail_rot, guess
     zero = np.zeros(3)
     force[:] = 0.0
     torque[:] = 0.0
-    for k in range(N_PAIRS):
-        if not _flank_needed(k, pos[1], model):
+    for k in range(guess.shape[0]):
+        if not _pair_needed(guess[k], pos[1]):
             status[k] = -1
             pair_out[k, :] = 0.0
             pair_out[k, L.F_STICK] = -1.0
@@ -213,9 +241,13 @@ def contact_wrench(state, omega, model, wheels, rails, rail_pos, rail_rot, guess
             continue
         if not math.isfinite(coords[k, 0]):
             first_guess(guess[k], pos, q, coords[k])
-        status[k] = contact_step(wheels[k], pos, q, vel, omega, rails[k // 2], rail_pos, rail_rot,
+        status[k] = contact_step(wheels[k], pos, q, vel, omega, rails[int(guess[k, P_RAIL])], rail_pos, rail_rot,
                                  zero, zero, coords[k], options, law, history[k], trial[k],
                                  pair_out[k])
+        if status[k] == L.OUT_OF_RANGE:
+            # its contact point left the pair's part of the profile: start the next
+            # solve from the geometric guess again, in the part (a contact-point jump)
+            coords[k, :] = np.nan
         if model[M_TANGENTIAL] == TANGENTIAL_CREEP and pair_out[k, L.F_FN] > 0.0:
             creep_wrench(pos, vel, omega, model, pair_out[k])
         if status[k] == L.SEPARATED or status[k] == L.PENETRATED:
@@ -413,19 +445,32 @@ def total_wrench(state, model, wheels, rails, rail_pos, rail_rot, guess, coords,
 
 
 @njit(cache=True)
-def _failed(status):
-    for k in range(N_PAIRS):
+def _failed(status, pairs):
+    """A local problem without a valid solution: any pair not converged, with invalid
+    input or a flipped normal; a tread part stuck on an intersection or at a
+    stationary point that is not a contact."""
+    for k in range(status.shape[0]):
         s = status[k]
         if s == L.NOT_CONVERGED or s == L.INVALID_INPUT or s == L.NORMAL_FLIPPED:
             return True
-        if not _FLANK[k] and (s == L.INTERSECTION or s == L.NOT_A_CONTACT):
+        if pairs[k, P_ROLE] == ROLE_TREAD and (s == L.INTERSECTION or s == L.NOT_A_CONTACT):
             return True
     return False
 
 
 @njit(cache=True)
 def detect_events(state, model, status, events):
-    """Flag this step's events in ``events`` (N_EVENTS,) (1 = occurred)."""
+    """:func:`detect_pair_events` for the conical model's four pairs."""
+    detect_pair_events(state, model, status, _CONICAL_TABLE, events)
+
+
+@njit(cache=True)
+def detect_pair_events(state, model, status, pairs, events):
+    """Flag this step's events in ``events`` (N_EVENTS,) (1 = occurred).
+
+    Loss of contact: a wheel none of whose pairs is penetrated; flange contact:
+    a penetrated pair of flange role (``pairs`` is the pair table, ``P_*``).
+    """
     events[:] = 0.0
     total = 0.0
     for v in state:
@@ -433,14 +478,19 @@ def detect_events(state, model, status, events):
     if not math.isfinite(total):
         events[E.EVENT_NON_FINITE] = 1.0
         return
-    if _failed(status):
+    if _failed(status, pairs):
         events[E.EVENT_SOLVER_FAILURE] = 1.0
-    for wheel in range(2):
-        tread, flank = status[2 * wheel], status[2 * wheel + 1]
-        if tread != L.PENETRATED and flank != L.PENETRATED:
-            events[E.EVENT_LOSS_OF_CONTACT] = 1.0
-        if flank == L.PENETRATED:
-            events[E.EVENT_FLANGE_CONTACT] = 1.0
+    left, right = False, False
+    for k in range(status.shape[0]):
+        if status[k] == L.PENETRATED:
+            if pairs[k, P_WHEEL] == WHEEL_LEFT:
+                left = True
+            else:
+                right = True
+            if pairs[k, P_ROLE] == ROLE_FLANGE:
+                events[E.EVENT_FLANGE_CONTACT] = 1.0
+    if not (left and right):
+        events[E.EVENT_LOSS_OF_CONTACT] = 1.0
     y = abs(state[ST_POS + 1])
     q = unpack_rotation(state)
     rise = state[ST_POS + 2] - model[M_Z_REF] + abs(q[2, 1]) * model[M_HALF]
@@ -450,7 +500,9 @@ def detect_events(state, model, status, events):
 
 @njit(cache=True)
 def write_row(state, model, pair_out, row):
-    """One output row (layout :data:`railstab.dynamics.outputs.COLUMNS`)."""
+    """One output row: body columns, then :data:`~railstab.dynamics.outputs.PAIR_FIELDS`
+    per pair (layout :func:`railstab.dynamics.outputs.columns_for`); pairs beyond
+    the row's length are not written."""
     q = unpack_rotation(state)
     yaw, roll, _ = yaw_roll_spin(q)
     omega = angular_velocity(state, model)
@@ -461,7 +513,8 @@ def write_row(state, model, pair_out, row):
     row[8], row[9], row[10] = omega[0], omega[1], omega[2]
     row[11] = omega[0] * q[0, 1] + omega[1] * q[1, 1] + omega[2] * q[2, 1]
     pos = state[ST_POS:ST_POS + 3]
-    for k in range(N_PAIRS):
+    n_pairs = min(pair_out.shape[0], (row.shape[0] - O.N_BODY) // O.N_PAIR_FIELDS)
+    for k in range(n_pairs):
         j = O.N_BODY + O.N_PAIR_FIELDS * k
         out = pair_out[k]
         row[j] = out[L.F_FN]
@@ -504,7 +557,7 @@ def run_steps(state, model, wheels, rails, rail_pos, rail_rot, guess, coords, op
                      history, trial, pair_out, status, force, torque)
         _kick(state, model, force, torque, 0.5 * h)
         history[:, :] = trial
-        detect_events(state, model, status, events)
+        detect_pair_events(state, model, status, guess, events)
         stop = 0
         for code in range(1, E.N_EVENTS):
             if events[code] > 0.0:

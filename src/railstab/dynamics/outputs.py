@@ -21,7 +21,8 @@ BODY_COLUMNS = (
     "lateral_velocity_m_s", "vertical_velocity_m_s",
     "omega_x_rad_s", "omega_y_rad_s", "omega_z_rad_s", "spin_rate_rad_s",
 )
-#: Contact pairs: each wheel's tread and flank against its rail.
+#: Contact pairs of the conical model: each wheel's tread and flank against its rail
+#: (a model on real profiles names its own pairs: :func:`columns_for`).
 PAIRS = ("left_tread", "left_flank", "right_tread", "right_flank")
 #: Per-pair columns: forces on the wheel (global), force point, normal gap,
 #: stick (1) / slip (0) / no tangential force (-1), wheel profile coordinate.
@@ -29,7 +30,15 @@ PAIR_FIELDS = (
     "normal_force_N", "tangential_force_x_N", "tangential_force_y_N", "tangential_force_z_N",
     "contact_x_m", "contact_y_m", "contact_z_m", "gap_m", "stick", "profile_coordinate_m",
 )
-COLUMNS = BODY_COLUMNS + tuple(f"{pair}_{name}" for pair in PAIRS for name in PAIR_FIELDS)
+
+
+def columns_for(pairs) -> tuple:
+    """Column names of a model whose pairs are named ``pairs`` (kernel order)."""
+    return BODY_COLUMNS + tuple(f"{pair}_{name}" for pair in pairs for name in PAIR_FIELDS)
+
+
+#: Columns of the conical (four-pair) model.
+COLUMNS = columns_for(PAIRS)
 N_BODY = len(BODY_COLUMNS)
 N_PAIR_FIELDS = len(PAIR_FIELDS)
 N_COLUMNS = len(COLUMNS)

@@ -28,7 +28,13 @@ from railstab.contact.kernels import layout as L
 from railstab.dynamics import events as E
 from railstab.dynamics import kernel as K
 from railstab.dynamics import outputs as O
-from railstab.dynamics.contact_model import build_contact_arrays
+from railstab.dynamics.contact_model import (
+    build_contact_arrays,
+    law_vector,
+    pair_table,
+    solver_options,
+    stack_surfaces,
+)
 from railstab.dynamics.metrics import response_metrics
 from railstab.dynamics.params import NonlinearParams
 from railstab.dynamics.rotation import matrix_from_yaw_roll_spin
@@ -59,14 +65,33 @@ class WheelsetOnRails:
     options: np.ndarray
     law: np.ndarray
     guess: np.ndarray
+    pair_names: tuple = O.PAIRS
+
+    @property
+    def n_pairs(self) -> int:
+        """Number of contact pairs (rows of the pair table ``guess``, layout ``K.P_*``)."""
+        return self.guess.shape[0]
+
+    @property
+    def columns(self) -> tuple:
+        """Output columns of this model (:func:`railstab.dynamics.outputs.columns_for`)."""
+        return O.columns_for(self.pair_names)
+
+    def pairs_of(self, wheel: int, role: int | None = None) -> np.ndarray:
+        """Indices of the pairs of ``wheel`` (``K.WHEEL_*``), optionally of one ``role`` (``K.ROLE_*``)."""
+        mask = self.guess[:, K.P_WHEEL] == wheel
+        if role is not None:
+            mask &= self.guess[:, K.P_ROLE] == role
+        return np.flatnonzero(mask)
 
     def fresh_contact_state(self):
         """Coordinates (NaN: geometric first guess), empty history, outputs, statuses."""
-        coords = np.full((K.N_PAIRS, 4), np.nan)
-        history = np.zeros((K.N_PAIRS, L.HISTORY_SIZE))
-        trial = np.zeros((K.N_PAIRS, L.HISTORY_SIZE))
-        pair_out = np.zeros((K.N_PAIRS, L.OUT_SIZE))
-        status = np.zeros(K.N_PAIRS, dtype=np.int64)
+        n = self.n_pairs
+        coords = np.full((n, 4), np.nan)
+        history = np.zeros((n, L.HISTORY_SIZE))
+        trial = np.zeros((n, L.HISTORY_SIZE))
+        pair_out = np.zeros((n, L.OUT_SIZE))
+        status = np.zeros(n, dtype=np.int64)
         return coords, history, trial, pair_out, status
 
 
@@ -98,17 +123,23 @@ def build_model(wheelset, nonlinear: NonlinearParams) -> WheelsetOnRails:
 
 
 def _settled_tread_contact(system: "WheelsetOnRails"):
-    """Normal force [N] and curvatures (layout ``C_*``) of the left tread, settled at y = 0."""
+    """Normal force [N] and curvatures (layout ``C_*``) of the left wheel's loaded pair, settled at y = 0.
+
+    The loaded pair is the left wheel's pair with the largest normal force (the
+    left tread of the conical model).
+    """
     from railstab.contact.kernels.curvature import relative_curvatures
 
     eq = static_equilibrium(system, 0.0)
     state = make_state((0.0, 0.0, eq.vertical), 0.0, eq.roll, 0.0, system.model, 0.0)
     _, _, pair_out, _, coords = _static_wrench(system, eq.vertical, eq.roll, 0.0, 0.0, coords_out=True)
+    left = system.pairs_of(K.WHEEL_LEFT)
+    k = int(left[np.argmax(pair_out[left, L.F_FN])])
     curvatures = np.zeros(L.CURVATURE_SIZE)
-    relative_curvatures(system.wheels[0], state[K.ST_POS:K.ST_POS + 3], K.unpack_rotation(state),
-                        system.rails[0], system.rail_pos, system.rail_rot, coords[0],
-                        pair_out[0, L.G_N:L.G_N + 3].copy(), curvatures)
-    return float(pair_out[0, L.F_FN]), curvatures
+    relative_curvatures(system.wheels[k], state[K.ST_POS:K.ST_POS + 3], K.unpack_rotation(state),
+                        system.rails[int(system.guess[k, K.P_RAIL])], system.rail_pos, system.rail_rot,
+                        coords[k], pair_out[k, L.G_N:L.G_N + 3].copy(), curvatures)
+    return float(pair_out[k, L.F_FN]), curvatures
 
 
 def contact_creep_law(system: "WheelsetOnRails"):
@@ -153,25 +184,36 @@ def set_creep_law(system: "WheelsetOnRails", law) -> None:
     m[K.M_CREEP_OPT:K.M_CREEP_OPT + min(4, law.options.size)] = law.options[:4]
 
 
+def with_flange_window(system: "WheelsetOnRails", window: float) -> "WheelsetOnRails":
+    """A copy of ``system`` whose flange-role pairs are solved while side * y > ``window`` [m]."""
+    import dataclasses
+
+    guess = system.guess.copy()
+    guess[guess[:, K.P_ROLE] == K.ROLE_FLANGE, K.P_WINDOW] = window
+    return dataclasses.replace(system, guess=guess)
+
+
 def flank_gap_at(system: "WheelsetOnRails", lateral: float) -> float:
-    """Signed gap [m] of the left flank of the wheelset settled on its treads at ``lateral``."""
-    window = system.model[K.M_FLANK_WINDOW]
-    system.model[K.M_FLANK_WINDOW] = np.inf
-    try:
-        eq = static_equilibrium(system, lateral)
-    finally:
-        system.model[K.M_FLANK_WINDOW] = -np.inf
-    try:
-        _, _, pair_out, status = _static_wrench(system, eq.vertical, eq.roll, lateral, 0.0)
-    finally:
-        system.model[K.M_FLANK_WINDOW] = window
+    """Signed gap [m] of the left flank (pair 1) of the wheelset settled on its treads at ``lateral``."""
+    eq = static_equilibrium(with_flange_window(system, np.inf), lateral)
+    _, _, pair_out, status = _static_wrench(with_flange_window(system, -np.inf), eq.vertical, eq.roll, lateral, 0.0)
     if status[1] not in (L.SEPARATED, L.PENETRATED):
         return math.nan
     return float(pair_out[1, L.G_GAP])
 
 
 def _assemble(wheelset, nonlinear: NonlinearParams, geometry) -> "WheelsetOnRails":
-    arrays = build_contact_arrays(geometry, nonlinear)
+    flank_window = max(0.0, nonlinear.flange_clearance - FLANK_MARGIN)
+    arrays = build_contact_arrays(geometry, nonlinear, flank_window)
+    flank_width = geometry.tread.a0 - geometry.flank.a0
+    model = _model_vector(wheelset, nonlinear, y_climb=nonlinear.flange_clearance + flank_width,
+                          y_fall=nonlinear.tread_width)
+    return _finish(WheelsetOnRails(wheelset=wheelset, nonlinear=nonlinear, geometry=geometry, model=model,
+                                   **arrays))
+
+
+def _model_vector(wheelset, nonlinear: NonlinearParams, y_climb: float, y_fall: float) -> np.ndarray:
+    """Model vector (layout ``M_*``) of the parameters; vertical spring and creep law set later."""
     model = np.zeros(K.MODEL_SIZE)
     model[K.M_MASS] = wheelset.mass
     model[K.M_INERTIA:K.M_INERTIA + 3] = (wheelset.roll_inertia, wheelset.spin_inertia,
@@ -182,13 +224,11 @@ def _assemble(wheelset, nonlinear: NonlinearParams, geometry) -> "WheelsetOnRail
     model[K.M_KY] = wheelset.lateral_stiffness
     model[K.M_KPSI] = wheelset.yaw_stiffness
     model[K.M_DT] = nonlinear.time_step
-    flank_width = geometry.tread.a0 - geometry.flank.a0
-    model[K.M_Y_CLIMB] = nonlinear.flange_clearance + flank_width
-    model[K.M_Y_FALL] = nonlinear.tread_width
+    model[K.M_Y_CLIMB] = y_climb
+    model[K.M_Y_FALL] = y_fall
     model[K.M_RISE] = nonlinear.flange_height
     model[K.M_Z_REF] = wheelset.rolling_radius
     model[K.M_HALF] = wheelset.half_contact_spacing
-    model[K.M_FLANK_WINDOW] = max(0.0, nonlinear.flange_clearance - FLANK_MARGIN)
     model[K.M_CY] = nonlinear.lateral_damping
     model[K.M_CPSI] = nonlinear.yaw_damping
     model[K.M_BUMP_CLEARANCE] = nonlinear.bump_stop_clearance
@@ -197,10 +237,80 @@ def _assemble(wheelset, nonlinear: NonlinearParams, geometry) -> "WheelsetOnRail
     model[K.M_KPHI], model[K.M_CPHI] = nonlinear.roll_stiffness, nonlinear.roll_damping
     model[K.M_TANGENTIAL] = (K.TANGENTIAL_CREEP if nonlinear.tangential_law == "creep"
                              else K.TANGENTIAL_PENALTY)
-    system = WheelsetOnRails(wheelset=wheelset, nonlinear=nonlinear, geometry=geometry, model=model, **arrays)
-    if nonlinear.vertical_stiffness > 0.0:  # unloaded at the settled height of the centred wheelset
+    return model
+
+
+def _finish(system: "WheelsetOnRails") -> "WheelsetOnRails":
+    """Vertical spring unloaded at the settled height of the centred wheelset (if any)."""
+    nonlinear, model = system.nonlinear, system.model
+    if nonlinear.vertical_stiffness > 0.0:
         model[K.M_Z_FRAME] = static_equilibrium(system, 0.0).vertical
         model[K.M_KZ] = nonlinear.vertical_stiffness
+    return system
+
+
+def wheelset_on_rails(wheelset, nonlinear: NonlinearParams, wheels, rails, pairs, *, y_climb: float,
+                      y_fall: float, rail_pos=(0.0, 0.0, 0.0), rail_rot=None, options=None,
+                      geometry=None) -> WheelsetOnRails:
+    """Assemble the wheelset-on-rails model on given contact surfaces and pairs.
+
+    The hook for wheels and rails other than the conical ones of :func:`build_model`
+    (real profiles: :func:`railstab.profiles.nonlinear.profiled_model`).
+
+    Parameters
+    ----------
+    wheelset : WheelsetParams
+        Mass, inertias, r0, l, suspension.
+    nonlinear : NonlinearParams
+        Contact law, speed, loads, time step, events (its conical-profile fields
+        serve only the static-equilibrium start and the default ``geometry``).
+    wheels : list of railstab.contact surfaces
+        One wheel surface (wheelset body frame) per pair.
+    rails : list of railstab.contact surfaces
+        The rail surfaces (track frame, placed by ``rail_pos``/``rail_rot``).
+    pairs : list of ContactPair
+        Per pair (same order as ``wheels``): name, wheel, rail index, role,
+        first guess, broad-phase window (:class:`railstab.dynamics.contact_model.ContactPair`).
+    y_climb, y_fall : float
+        |y| beyond which a wheel has climbed its flange / left its tread
+        (derailment event) [m].
+    rail_pos : (3,) float
+        Position of the rails' frame [m].
+    rail_rot : (3, 3) array, optional
+        Its rotation (identity if not given).
+    options : ndarray, optional
+        Local-solver options (default: :func:`railstab.dynamics.contact_model.solver_options`).
+    geometry : WheelGeometry, optional
+        Conical reference geometry (contact angle of the static start); default
+        :func:`railstab.dynamics.track.wheel_geometry` of the parameters.
+
+    Returns
+    -------
+    WheelsetOnRails
+        With the creep law of its settled left-wheel contact when
+        ``tangential_law = "creep"`` (:func:`contact_creep_law`).
+    """
+    from railstab.errors import RailstabInputError
+
+    if len(wheels) != len(pairs) or not pairs:
+        raise RailstabInputError("pairs", len(pairs), f"one pair per wheel surface ({len(wheels)})")
+    if any(not 0 <= p.rail < len(rails) for p in pairs):
+        raise RailstabInputError("pair rail", [p.rail for p in pairs], f"rail rows 0..{len(rails) - 1}")
+    names = tuple(p.name for p in pairs)
+    if len(set(names)) != len(names):
+        raise RailstabInputError("pair names", names, "distinct names")
+    system = WheelsetOnRails(
+        wheelset=wheelset, nonlinear=nonlinear,
+        geometry=geometry if geometry is not None else wheel_geometry(wheelset, nonlinear),
+        model=_model_vector(wheelset, nonlinear, y_climb=y_climb, y_fall=y_fall),
+        wheels=stack_surfaces(wheels), rails=stack_surfaces(rails),
+        rail_pos=np.asarray(rail_pos, dtype=float).copy(),
+        rail_rot=np.eye(3) if rail_rot is None else np.asarray(rail_rot, dtype=float).copy(),
+        options=solver_options(list(wheels) + list(rails)) if options is None else options,
+        law=law_vector(nonlinear), guess=pair_table(pairs), pair_names=names)
+    system = _finish(system)
+    if nonlinear.tangential_law == "creep":
+        set_creep_law(system, contact_creep_law(system))
     return system
 
 
@@ -230,7 +340,8 @@ class StaticEquilibrium:
     vertical, roll : float
         Axle-centre height [m] and roll angle [rad] solved for.
     normal_forces : tuple of float
-        Normal force per pair (left tread, left flank, right tread, right flank) [N].
+        Normal force per pair (the model's pair order; conical: left tread, left
+        flank, right tread, right flank) [N].
     gaps : tuple of float
         Signed normal gap per pair [m] (NaN if not in contact).
     residual_lateral_force : float
@@ -356,6 +467,7 @@ class NonlinearResult:
     wall_time: float
     steps: int
     extra: dict = field(default_factory=dict)
+    columns: tuple = O.COLUMNS
 
     @property
     def time(self) -> np.ndarray:
@@ -367,13 +479,13 @@ class NonlinearResult:
         return self.rows[:, O.COLUMN_INDEX["lateral_m"]]
 
     def column(self, name: str) -> np.ndarray:
-        return self.rows[:, O.COLUMN_INDEX[name]]
+        return self.rows[:, self.columns.index(name)]
 
     def to_pandas(self):
         """The time series as a DataFrame (needs pandas, ``railstab[data]``)."""
         import pandas as pd
 
-        return pd.DataFrame(self.rows, columns=list(O.COLUMNS))
+        return pd.DataFrame(self.rows, columns=list(self.columns))
 
     def metrics(self, skip: float = 0.0):
         """Growth rate, period and amplitude of y(t) (:func:`response_metrics`)."""
@@ -401,7 +513,7 @@ class NonlinearResult:
         from railstab.io import write_json_atomic
 
         stem = Path(out_dir) / f"{self.nonlinear.model}_timeseries"
-        written = O.write_table(stem, self.rows, parquet=parquet)
+        written = O.write_table(stem, self.rows, columns=self.columns, parquet=parquet)
         summary = Path(out_dir) / f"{self.nonlinear.model}_summary.json"
         write_json_atomic(summary, self.summary())
         return written + [summary]
@@ -444,7 +556,8 @@ def run_from(system: WheelsetOnRails, equilibrium: StaticEquilibrium, progress: 
                    torque)
     history[:] = trial
     stride, n_total = nl.output_stride, nl.n_steps
-    rows = np.full((n_total // stride + 2, O.N_COLUMNS), np.nan)
+    columns = system.columns
+    rows = np.full((n_total // stride + 2, len(columns)), np.nan)
     K.write_row(state, system.model, pair_out, rows[0])
     n_rows, done, code = 1, 0, 0
     event_times = np.full(E.N_EVENTS, -1.0)
@@ -475,7 +588,7 @@ def run_from(system: WheelsetOnRails, equilibrium: StaticEquilibrium, progress: 
     return NonlinearResult(
         wheelset=system.wheelset, nonlinear=nl, rows=rows[:n_rows], status=status_out,
         end_time=float(state[K.ST_T]), events=E.first_event_times(event_times),
-        equilibrium=equilibrium, wall_time=_time.perf_counter() - start, steps=done,
+        equilibrium=equilibrium, wall_time=_time.perf_counter() - start, steps=done, columns=columns,
     )
 
 
