@@ -1,0 +1,329 @@
+"""Compiled kernels of the elastic multi-point wheel-rail contact (plain arrays, SI; yaw 0).
+
+The wheel silhouette and its vertical gap over the rail are those of the rigid
+search (:func:`railstab.profiles.kernels.silhouette` and
+:func:`~railstab.profiles.kernels.gaps`: gaps at the wheel nodes, or at the rail
+nodes when no wheel node is over the rail, e.g. a knife edge).  Here the wheelset
+may sink into the rails: every local minimum of the vertical gap g(y) that is
+below zero is a contact point i (minima closer than ``separation`` along the
+wheel profile are one contact, the deepest), with
+
+- rail slope s_i = dz_r/dy at the point, cos a_i = 1/sqrt(1 + s_i^2);
+- normal approach delta_i = -g_i cos a_i (the virtual penetration measured along
+  the common normal, the wheel and the rail being parallel at a gap minimum);
+- Hertz normal force N_i = K_i delta_i^(3/2) along the rail normal
+  n_i = (-s_i, 1) cos a_i, so F_z,i = N_i cos a_i and F_y,i = -N_i s_i cos a_i.
+
+K_i is a given constant, or Hertz's constant of the local relative curvatures:
+along the rolling direction A = cos a_i / (2 r_i) (the wheel's circumferential
+curvature, Meusnier; a straight rail adds nothing), across it
+B = g''(y_i) cos^3 a_i / 2 (the sum of the two profile curvatures, convex
+positive, from the second derivative of the vertical gap), floored at
+``CURVATURE_FLOOR`` times A where the profiles are nearly conformal.
+
+A rotation dphi about the axle centre (y_c, z_c) moves a wheel point by
+(-(z - z_c), y - y_c) dphi, so dg_i/dphi = m_i = (y_i - y_c) + s_i (z_i - z_c)
+and dg_i/dz_c = 1: the derivatives of the contact forces in height and roll
+that the equilibrium solve needs (:func:`equilibrium_terms`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from railstab.creep.hertz import hertz_ellipse_kernel
+from railstab.profiles.kernels import _bracket3, _lagrange3, _locate, at, gaps, refine, silhouette
+
+#: Most contact points kept per wheel.
+MAX_CONTACTS = 4
+#: Columns of one contact point (see side_points).
+POINT_COLUMNS = ("wheel_lateral", "rail_lateral", "y", "z", "rolling_radius", "contact_angle",
+                 "penetration", "stiffness", "normal_force", "moment_arm", "cos_angle", "vertical_gap")
+NPOINT = len(POINT_COLUMNS)
+(P_WHEEL, P_RAIL, P_Y, P_Z, P_RADIUS, P_ANGLE, P_DELTA, P_K, P_N, P_ARM, P_COS, P_GAP) = range(NPOINT)
+#: Lower bound of the lateral relative curvature as a fraction of the rolling one (near
+#: conformal contact B -> 0 makes Hertz's ellipse infinitely long; 1e-3 keeps B/A <= 1000).
+CURVATURE_FLOOR = 1e-3
+_MAX_CANDIDATES = 64
+
+
+@njit(cache=True)
+def hertz_constant(curvature_rolling, curvature_lateral, reduced_modulus):
+    """K of N = K delta^(3/2) [N/m^1.5] for the relative curvatures A, B [1/m] and E* [Pa].
+
+    Hertz's approach is delta = c N^(2/3) for fixed curvatures, so K = c^(-3/2) from
+    :func:`railstab.creep.hertz.hertz_ellipse_kernel` at N = 1 N.
+    """
+    lateral = max(curvature_lateral, CURVATURE_FLOOR * curvature_rolling)
+    _, _, delta, _ = hertz_ellipse_kernel(curvature_rolling, lateral, 1.0, reduced_modulus)
+    return delta ** -1.5
+
+
+@njit(cache=True)
+def _node_curvature(values, positions, spacing, k):
+    """Second difference of ``values`` at interior node k (nodes at ``positions``, or
+    uniformly ``spacing`` apart when ``spacing`` > 0)."""
+    k = min(max(k, 1), values.shape[0] - 2)
+    if spacing > 0.0:
+        h0 = h1 = spacing
+    else:
+        h0 = positions[k] - positions[k - 1]
+        h1 = positions[k + 1] - positions[k]
+    return 2.0 * (h0 * values[k + 1] - (h0 + h1) * values[k] + h1 * values[k - 1]) / (h0 * h1 * (h0 + h1))
+
+
+@njit(cache=True)
+def gap_curvature(values, positions, spacing, i, t):
+    """d2g/dy2 at fractional node i + t: the second differences at the two nearest
+    nodes, linearly interpolated (continuous as the minimum moves across nodes)."""
+    c0 = _node_curvature(values, positions, spacing, i)
+    c1 = _node_curvature(values, positions, spacing, i + 1 if t >= 0.0 else i - 1)
+    if not (math.isfinite(c0) and math.isfinite(c1)):
+        return c0
+    return c0 + abs(t) * (c1 - c0)
+
+
+@njit(cache=True)
+def _point_contacts(wheel, rail, rail_y0, rail_dy, shift, height, side_sign, separation,
+                    reduced_modulus, stiffness, locus, values, out):
+    """Hertz points at the penetrating local minima of the rail-node gaps ``values``
+    (minima closer than ``separation`` along the wheel profile: the deepest), deepest
+    first in ``out``; K = ``stiffness`` if > 0, else Hertz's constant of the curvatures.
+    Returns the number of points."""
+    n = values.shape[0]
+    depth = np.empty(_MAX_CANDIDATES)
+    index = np.empty(_MAX_CANDIDATES, dtype=np.int64)
+    offset = np.empty(_MAX_CANDIDATES)
+    found = 0
+    for k in range(1, n - 1):
+        g = values[k]
+        if not (g < 0.0 and g <= values[k - 1] and g < values[k + 1]):
+            continue
+        t, gk = refine(values, k)
+        if found < _MAX_CANDIDATES:
+            depth[found], index[found], offset[found] = gk, k, t
+            found += 1
+    order = np.argsort(depth[:found])
+    for r in range(out.shape[0]):
+        out[r, :] = np.nan
+    count = 0
+    for c in order:
+        if count == out.shape[0]:
+            break
+        i, t = index[c], offset[c]
+        y = rail_y0 + (i + t) * rail_dy
+        k = _bracket3(locus[1], _locate(locus[1], y), y)
+        w0, w1, w2 = _lagrange3(locus[1, k], locus[1, k + 1], locus[1, k + 2], y)
+        s_wheel = w0 * wheel[3, k] + w1 * wheel[3, k + 1] + w2 * wheel[3, k + 2]
+        close = False
+        for r in range(count):
+            if abs(out[r, P_WHEEL] - s_wheel) <= separation:
+                close = True
+        if close:
+            continue
+        _fill_point(wheel, rail, rail_y0, rail_dy, shift, height, side_sign, reduced_modulus, stiffness,
+                    locus, values, i, t, depth[c], s_wheel, out[count])
+        count += 1
+    return count
+
+
+@njit(cache=True)
+def _fill_point(wheel, rail, rail_y0, rail_dy, shift, height, side_sign, reduced_modulus, stiffness,
+                locus, values, i, t, gap, s_wheel, row):
+    """One Hertz point over the rail nodes: position, radius, angle, constant, approach, force."""
+    y = rail_y0 + (i + t) * rail_dy
+    k = _bracket3(locus[1], _locate(locus[1], y), y)
+    w0, w1, w2 = _lagrange3(locus[1, k], locus[1, k + 1], locus[1, k + 2], y)
+    z = w0 * locus[2, k] + w1 * locus[2, k + 1] + w2 * locus[2, k + 2]
+    radius = w0 * wheel[1, k] + w1 * wheel[1, k + 1] + w2 * wheel[1, k + 2]
+    u = (y - rail_y0) / rail_dy
+    j = min(max(int(math.floor(u)), 0), rail.shape[1] - 2)
+    f = u - j
+    slope = rail[1, j] * (1 - f) + rail[1, j + 1] * f
+    cos_a = 1.0 / math.sqrt(1.0 + slope * slope)
+    if stiffness > 0.0:
+        k_contact = stiffness
+    else:
+        curvature = gap_curvature(values, locus[1], rail_dy, i, t)
+        k_contact = hertz_constant(0.5 * cos_a / radius, 0.5 * curvature * cos_a ** 3, reduced_modulus)
+    delta = -gap * cos_a
+    row[P_WHEEL] = s_wheel
+    row[P_RAIL] = rail[2, j] * (1 - f) + rail[2, j + 1] * f
+    row[P_Y], row[P_Z], row[P_RADIUS] = y, z, radius
+    row[P_ANGLE] = math.atan(side_sign * slope)
+    row[P_DELTA], row[P_K] = delta, k_contact
+    row[P_N] = k_contact * delta ** 1.5
+    row[P_ARM] = (y - shift) + slope * (z - height)
+    row[P_COS] = cos_a
+    row[P_GAP] = gap
+
+
+#: Per-wheel totals of side_contact: sum F_z [N], dF_z/dz [N/m], dF_z/dphi [N/rad], sum N [N],
+#: sum N r [N m], sum N delta [N rad], sum F_y [N], number of contacts [-].
+TOTAL_COLUMNS = ("vertical_force", "dfz_dz", "dfz_droll", "normal_force", "force_radius", "force_angle",
+                 "lateral_force", "contacts")
+NTOTAL = len(TOTAL_COLUMNS)
+
+
+@njit(cache=True)
+def strip_density(curvature_ratio, ratios, densities):
+    """Strip stiffness psi(B/A) [-] (k = E* psi) by log-log interpolation of the table."""
+    u = math.log(min(max(curvature_ratio, ratios[0]), ratios[-1]))
+    lo = math.log(ratios[0])
+    step = (math.log(ratios[-1]) - lo) / (ratios.shape[0] - 1)
+    f = (u - lo) / step
+    j = min(int(f), ratios.shape[0] - 2)
+    t = f - j
+    return math.exp((1.0 - t) * math.log(densities[j]) + t * math.log(densities[j + 1]))
+
+
+@njit(cache=True)
+def strip_contacts(wheel, rail, rail_y0, rail_dy, roll, shift, height, side_sign, ratios, densities,
+                   reduced_modulus, locus, gap_wheel, totals, out):
+    """Distributed (strip) elastic contact of one wheel over the wheel nodes' vertical gaps.
+
+    Each wheel node k with a negative gap g_k is a strip of width h_k (global y)
+    carrying dN = k_k (-g_k) h_k along the rail normal, k_k = E* psi(B_k/A_k) with
+    the local relative curvatures (module notes).  ``totals`` (NTOTAL) gets the
+    wheel's sums; ``out`` rows the contact patches (runs of penetrating nodes split
+    at the local maxima of the gap), largest load first.  Returns the patch count.
+    """
+    for c in range(totals.shape[0]):
+        totals[c] = 0.0
+    for r in range(out.shape[0]):
+        out[r, :] = np.nan
+    m = gap_wheel.shape[0]
+    patch = np.zeros(NPOINT)
+    sums = np.zeros(6)  # N, N y, N z, N r, N angle, N s_wheel of the open patch
+    count = 0
+    open_patch = False
+    for k in range(1, m - 1):
+        g = gap_wheel[k]
+        boundary = open_patch and (g >= 0.0 or (g > gap_wheel[k - 1] and g >= gap_wheel[k + 1]))
+        if boundary:
+            count = _close_patch(sums, patch, out, count)
+            open_patch = False
+        if not (g < 0.0 and math.isfinite(gap_wheel[k - 1]) and math.isfinite(gap_wheel[k + 1])):
+            continue
+        y, z, radius = locus[1, k], locus[2, k], wheel[1, k]
+        u = (y - rail_y0) / rail_dy
+        j = min(max(int(math.floor(u)), 0), rail.shape[1] - 2)
+        f = u - j
+        slope = rail[1, j] * (1 - f) + rail[1, j + 1] * f
+        cos_a = 1.0 / math.sqrt(1.0 + slope * slope)
+        curvature_a = 0.5 * cos_a / radius
+        curvature_b = 0.5 * _node_curvature(gap_wheel, locus[1], 0.0, k) * cos_a ** 3
+        density = reduced_modulus * strip_density(curvature_b / curvature_a, ratios, densities)
+        width = 0.5 * (locus[1, k + 1] - locus[1, k - 1])
+        force = density * (-g) * width
+        angle = math.atan(side_sign * slope)
+        arm = (y - shift) + slope * (z - height)
+        rate = -density * width * cos_a
+        totals[0] += force * cos_a
+        totals[1] += rate
+        totals[2] += rate * arm
+        totals[3] += force
+        totals[4] += force * radius
+        totals[5] += force * angle
+        totals[6] += -force * slope * cos_a
+        if not open_patch:
+            open_patch = True
+            for c in range(6):
+                sums[c] = 0.0
+            patch[:] = 0.0
+            patch[P_RAIL] = rail[2, j] * (1 - f) + rail[2, j + 1] * f
+        sums[0] += force
+        sums[1] += force * y
+        sums[2] += force * z
+        sums[3] += force * radius
+        sums[4] += force * angle
+        sums[5] += force * wheel[3, k]
+        delta = -g * cos_a
+        if delta > patch[P_DELTA]:
+            patch[P_DELTA], patch[P_GAP], patch[P_ARM], patch[P_COS] = delta, g, arm, cos_a
+            patch[P_RAIL] = rail[2, j] * (1 - f) + rail[2, j + 1] * f
+    if open_patch:
+        count = _close_patch(sums, patch, out, count)
+    totals[7] = count
+    return count
+
+
+@njit(cache=True)
+def _close_patch(sums, patch, out, count):
+    """Force-weighted means of a finished patch into ``out`` (keeping the largest loads)."""
+    force = sums[0]
+    if not force > 0.0:
+        return count
+    patch[P_N] = force
+    patch[P_Y], patch[P_Z] = sums[1] / force, sums[2] / force
+    patch[P_RADIUS], patch[P_ANGLE], patch[P_WHEEL] = sums[3] / force, sums[4] / force, sums[5] / force
+    patch[P_K] = force / patch[P_DELTA] ** 1.5 if patch[P_DELTA] > 0.0 else math.nan
+    slot = count
+    if count == out.shape[0]:
+        slot = -1
+        for r in range(out.shape[0]):
+            if out[r, P_N] < force and (slot < 0 or out[r, P_N] < out[slot, P_N]):
+                slot = r
+        if slot < 0:
+            return count
+    else:
+        count += 1
+    out[slot, :] = patch
+    # keep rows in decreasing load
+    r = slot
+    while r > 0 and out[r - 1, P_N] < out[r, P_N]:
+        tmp = out[r - 1].copy()
+        out[r - 1, :] = out[r]
+        out[r, :] = tmp
+        r -= 1
+    return count
+
+
+@njit(cache=True)
+def side_contact(wheel, rail, rail_y0, rail_dy, roll, shift, height, side_sign, separation, ratios,
+                 densities, reduced_modulus, stiffness, locus, gap_wheel, gap_rail, totals, out):
+    """Elastic contact of one wheel: strips over the wheel nodes, or Hertz points at the gap
+    minima when no wheel node is over the rail (a knife edge); fills ``totals`` and ``out``."""
+    silhouette(wheel, 0.0, roll, shift, locus)
+    for k in range(locus.shape[1]):
+        locus[2, k] += height
+    gaps(locus, rail_y0, rail_dy, rail, gap_wheel, gap_rail)
+    for k in range(gap_wheel.shape[0]):
+        if math.isfinite(gap_wheel[k]):
+            return strip_contacts(wheel, rail, rail_y0, rail_dy, roll, shift, height, side_sign, ratios,
+                                  densities, reduced_modulus, locus, gap_wheel, totals, out)
+    count = _point_contacts(wheel, rail, rail_y0, rail_dy, shift, height, side_sign, separation,
+                            reduced_modulus, stiffness, locus, gap_rail, out)
+    for c in range(totals.shape[0]):
+        totals[c] = 0.0
+    for c in range(count):
+        row = out[c]
+        rate = -1.5 * row[P_K] * math.sqrt(row[P_DELTA]) * row[P_COS] ** 2
+        slope = math.tan(row[P_ANGLE]) * side_sign
+        totals[0] += row[P_N] * row[P_COS]
+        totals[1] += rate
+        totals[2] += rate * row[P_ARM]
+        totals[3] += row[P_N]
+        totals[4] += row[P_N] * row[P_RADIUS]
+        totals[5] += row[P_N] * row[P_ANGLE]
+        totals[6] += -row[P_N] * slope * row[P_COS]
+    totals[7] = count
+    return count
+
+
+@njit(cache=True)
+def equilibrium_terms(shift, roll, height, wl, rl, wr, rr, grid, separation, ratios, densities,
+                      reduced_modulus, stiffness, work_l, work_r, totals, points_l, points_r):
+    """Contact of both wheels at (shift, roll, height): ``totals`` (2, NTOTAL) rows left, right."""
+    side_contact(wl, rl, grid[0], grid[1], roll, shift, height, 1.0, separation, ratios, densities,
+                 reduced_modulus, stiffness, work_l[0], work_l[1][0], work_l[2], totals[0], points_l)
+    side_contact(wr, rr, grid[2], grid[3], roll, shift, height, -1.0, separation, ratios, densities,
+                 reduced_modulus, stiffness, work_r[0], work_r[1][0], work_r[2], totals[1], points_r)
+
+
+def work_arrays(wheel, rail):
+    """Scratch arrays of one wheel for :func:`side_points` (locus, wheel gaps, rail gaps)."""
+    return (np.empty((3, wheel.shape[1])), np.empty((1, wheel.shape[1])), np.empty(rail.shape[1]))
