@@ -298,3 +298,52 @@ def _assemble(track, lateral, roll, height, rows, totals, converged, wheel_load)
     return ElasticContactGeometry(lateral=lateral, roll=roll, height=height, left=sides["left"],
                                   right=sides["right"], points=points, converged=converged,
                                   wheel_load=float(wheel_load), track=track)
+
+
+def elastic_contact_table(track: WheelsetTrack, wheel_load: float, lateral_max: float = 12.0 * MM,
+                          step: float = 0.05 * MM, **elastic) -> ElasticContactGeometry:
+    """:func:`elastic_contact_geometry` on the uniform grid |y| <= ``lateral_max`` [m] in
+    ``step`` [m] (y = 0 included; the grid of :meth:`ContactTable.build`)."""
+    if not (0 < step <= lateral_max <= 0.05):
+        raise RailstabInputError("table step", step, f"0 < step <= lateral_max = {lateral_max} <= 0.05 m")
+    count = int(round(lateral_max / step))
+    return elastic_contact_geometry(track, step * np.arange(-count, count + 1), wheel_load, **elastic)
+
+
+def elastic_flanged_wheelset(wheelset, track: WheelsetTrack, geometry: ElasticContactGeometry | None = None,
+                             wheel_load: float | None = None, **model):
+    """The bifurcation model (:class:`~railstab.dynamics.carter_nonlinear.FlangedWheelset`)
+    with the elastic rolling-radius difference of real profiles.
+
+    Parameters
+    ----------
+    wheelset : WheelsetParams
+        Its ``normal_load`` N0 [N] is the wheel load unless ``wheel_load`` is given.
+    track : WheelsetTrack
+        Its nominal radius should be the wheelset's rolling radius.
+    geometry : ElasticContactGeometry, optional
+        Elastic table of ``track`` (|y| <= 12 mm in 0.05 mm steps if not given).
+    wheel_load : float, optional
+        Vertical load per wheel Q [N] for the table.
+    **model
+        Other fields of ``FlangedWheelset`` (creep law, flange stiffness, friction).
+
+    Notes
+    -----
+    As :func:`railstab.profiles.nonlinear.flanged_wheelset` with the elastic Delta r(y)
+    in place of the rigid one; the flange clearance still defaults to the rigid
+    flange-contact onset (a rigid contact angle above 45 degrees, S1002/60E1 1:40:
+    6.3 mm), so that the two models differ in Delta r only.
+    """
+    from railstab.dynamics.carter_nonlinear import FlangedWheelset
+    from railstab.profiles.summary import flange_contact_lateral
+
+    if geometry is None:
+        load = wheelset.normal_load if wheel_load is None else wheel_load
+        geometry = elastic_contact_table(track, load)
+    finite = np.isfinite(geometry.delta_r)
+    if "flange_clearance" not in model:
+        model["flange_clearance"] = flange_contact_lateral(contact_geometry(track, geometry.lateral))
+    return FlangedWheelset(wheelset=wheelset,
+                           rolling_radius_difference=(geometry.lateral[finite], geometry.delta_r[finite]),
+                           **model)

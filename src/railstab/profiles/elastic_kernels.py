@@ -48,6 +48,8 @@ NPOINT = len(POINT_COLUMNS)
 #: conformal contact B -> 0 makes Hertz's ellipse infinitely long; 1e-3 keeps B/A <= 1000).
 CURVATURE_FLOOR = 1e-3
 _MAX_CANDIDATES = 64
+#: Fewest wheel nodes over the rail for the strip model (else the rail is a knife edge).
+MIN_STRIP_NODES = 5
 
 
 @njit(cache=True)
@@ -286,14 +288,18 @@ def _close_patch(sums, patch, out, count):
 def side_contact(wheel, rail, rail_y0, rail_dy, roll, shift, height, side_sign, separation, ratios,
                  densities, reduced_modulus, stiffness, locus, gap_wheel, gap_rail, totals, out):
     """Elastic contact of one wheel: strips over the wheel nodes, or Hertz points at the gap
-    minima when no wheel node is over the rail (a knife edge); fills ``totals`` and ``out``."""
+    minima over the rail nodes when fewer than MIN_STRIP_NODES wheel nodes are over the rail
+    (a knife edge); fills ``totals`` and ``out``."""
     silhouette(wheel, 0.0, roll, shift, locus)
     for k in range(locus.shape[1]):
         locus[2, k] += height
     gaps(locus, rail_y0, rail_dy, rail, gap_wheel, gap_rail)
+    over = 0
     for k in range(gap_wheel.shape[0]):
         if math.isfinite(gap_wheel[k]):
-            return strip_contacts(wheel, rail, rail_y0, rail_dy, roll, shift, height, side_sign, ratios,
+            over += 1
+    if over >= MIN_STRIP_NODES:
+        return strip_contacts(wheel, rail, rail_y0, rail_dy, roll, shift, height, side_sign, ratios,
                                   densities, reduced_modulus, locus, gap_wheel, totals, out)
     count = _point_contacts(wheel, rail, rail_y0, rail_dy, shift, height, side_sign, separation,
                             reduced_modulus, stiffness, locus, gap_rail, out)
