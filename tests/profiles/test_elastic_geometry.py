@@ -198,7 +198,8 @@ def test_continuous_across_the_rigid_jumps(track_40, rigid_jumps):
 def test_load_transfers_continuously_across_the_5mm_jump(track_40):
     """Where the rigid contact jumps from the tread (s ~ -17.7 mm) to the flange root
     (s ~ -28.6 mm) at y = 4.99 mm, the two elastic patches share the load: the root's grows
-    and the tread's shrinks monotonically, in steps of a few per cent of Q per 0.01 mm."""
+    and the tread's shrinks monotonically once both touch, in steps of < 5 % of Q per
+    0.01 mm (measured 1.6 %; a rigid jump moves 100 % in one step)."""
     y = np.arange(4.6, 5.4001, 0.01) * MM
     g = elastic_contact_geometry(track_40, y, LOAD)
     assert g.converged.all()
@@ -208,7 +209,8 @@ def test_load_transfers_continuously_across_the_5mm_jump(track_40):
     tread = np.sum(np.where(s >= -23 * MM, force, 0.0), axis=1)
     assert np.allclose(root + tread, g.left["normal_force"], rtol=1e-12)
     assert root[0] < 0.02 * LOAD and tread[-1] < 0.35 * LOAD  # the load has moved over
-    assert np.all(np.diff(root) >= 0) and np.all(np.diff(tread) <= 0)
+    sharing = root[:-1] > 0  # before, the tread's normal force grows slightly with its angle
+    assert np.all(np.diff(root) >= 0) and np.all(np.diff(tread)[sharing] < 0)
     assert np.max(np.abs(np.diff(root))) < 0.05 * LOAD
 
 
