@@ -1,30 +1,46 @@
 """Compiled kernels of the elastic multi-point wheel-rail contact (plain arrays, SI; yaw 0).
 
-The wheel silhouette and its vertical gap over the rail are those of the rigid
-search (:func:`railstab.profiles.kernels.silhouette` and
-:func:`~railstab.profiles.kernels.gaps`: gaps at the wheel nodes, or at the rail
-nodes when no wheel node is over the rail, e.g. a knife edge).  Here the wheelset
-may sink into the rails: every local minimum of the vertical gap g(y) that is
-below zero is a contact point i (minima closer than ``separation`` along the
-wheel profile are one contact, the deepest), with
+The wheel silhouette and its vertical gap g over the rail are those of the rigid
+search (:func:`railstab.profiles.kernels.silhouette`,
+:func:`~railstab.profiles.kernels.gaps`); here the wheelset may sink into the
+rails, g < 0 where it overlaps them.
 
-- rail slope s_i = dz_r/dy at the point, cos a_i = 1/sqrt(1 + s_i^2);
-- normal approach delta_i = -g_i cos a_i (the virtual penetration measured along
-  the common normal, the wheel and the rail being parallel at a gap minimum);
-- Hertz normal force N_i = K_i delta_i^(3/2) along the rail normal
-  n_i = (-s_i, 1) cos a_i, so F_z,i = N_i cos a_i and F_y,i = -N_i s_i cos a_i.
+Strips (:func:`strip_contacts`, every rail wider than a few wheel nodes).  Each
+wheel node k (lateral spacing h_k ~ 0.025 mm) whose gap is negative is a strip
+carrying the normal force dN_k = k_k (-g_k) h_k along the rail normal
+n = (-s, 1) cos a (s = dz_r/dy, cos a = 1/sqrt(1 + s^2)): vertical part
+dN cos a, lateral -dN s cos a.  The strip stiffness k = E* psi(B/A) is the one
+that makes a parabolic gap h = A x^2 + B t^2 (t along the profile) carry Hertz's
+load: with the overlap d(t) = delta - B t^2, integral k d dt = 4/3 k delta^1.5 / sqrt(B)
+equals K_H(A, B) delta^1.5 for k = 3/4 K_H(A, B) sqrt(B) (K_H from
+:func:`railstab.creep.hertz.hertz_ellipse_kernel`; K_H ~ E* A^-1/2 f(B/A), so psi
+depends on B/A alone and is tabulated).  The local relative curvatures are
+A = cos a / (2 r) (the wheel's circumferential curvature, Meusnier; a straight
+rail adds nothing) and B = g'' cos^3 a / 2 (the sum of the two profile curvatures,
+convex positive, from the second difference of the gaps), floored at
+``CURVATURE_FLOOR`` A (near-conformal parts, saddles between patches).  Because
+dt = dy / cos a and d = -g cos a, dN = k (-g) dy.  The force is a continuous
+function of the pose, also where two patches merge or a gap minimum vanishes (the
+multi-Hertz model, one Hertz contact per penetrating local minimum, loses a
+loaded contact there: 30 kN at y = 0.45 -> 0.50 mm on S1002/60E1 1:40).  Patches
+(for reporting) are runs of penetrating nodes split at the local maxima of g.
 
-K_i is a given constant, or Hertz's constant of the local relative curvatures:
-along the rolling direction A = cos a_i / (2 r_i) (the wheel's circumferential
-curvature, Meusnier; a straight rail adds nothing), across it
-B = g''(y_i) cos^3 a_i / 2 (the sum of the two profile curvatures, convex
-positive, from the second derivative of the vertical gap), floored at
-``CURVATURE_FLOOR`` times A where the profiles are nearly conformal.
+Points (:func:`_point_contacts`, rails narrower than MIN_STRIP_NODES wheel nodes:
+knife edges).  Every penetrating local minimum of the rail-node gaps is a Hertz
+contact N_i = K_i delta_i^(3/2), delta_i = -g_i cos a_i, K_i a given constant or
+Hertz's constant of the curvatures.
 
 A rotation dphi about the axle centre (y_c, z_c) moves a wheel point by
-(-(z - z_c), y - y_c) dphi, so dg_i/dphi = m_i = (y_i - y_c) + s_i (z_i - z_c)
-and dg_i/dz_c = 1: the derivatives of the contact forces in height and roll
-that the equilibrium solve needs (:func:`equilibrium_terms`).
+(-(z - z_c), y - y_c) dphi, so dg/dphi = m = (y - y_c) + s (z - z_c) and
+dg/dz_c = 1: the derivatives of the vertical forces in height and roll that the
+equilibrium solve needs (:func:`equilibrium_terms`).
+
+References
+----------
+Y. Ayasse, H. Chollet, "Determination of the wheel rail contact patch in
+semi-Hertzian conditions", Vehicle System Dynamics 43 (2005) 161-172 (strips,
+each a Hertz-calibrated slice of the patch).
+K. L. Johnson, Contact Mechanics, 1985, §4.2.
 """
 
 from __future__ import annotations
