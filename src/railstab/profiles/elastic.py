@@ -4,13 +4,14 @@ model on it.
 The rigid geometry (:mod:`railstab.profiles.geometry`) lets each wheel touch its
 rail at one point; where a second point comes into contact the single point jumps
 and Delta r(y), the contact angle and the roll jump with it (S1002/60E1 1:40 at
-|y| = 0.23 mm and 4.99 mm).  Real contacts are elastic: the wheelset sinks into the
-rails, every local minimum of the wheel-rail gap that penetrates is a Hertzian
-contact, and near a jump two points share the load, so the effective
-(force-weighted) quantities are continuous.
+|y| = 0.23, 4.99 and 6.26 mm).  Real contacts are elastic: the wheelset sinks into
+the rails, the overlap is carried by Hertz-calibrated strips (a semi-Hertzian
+distributed contact, :mod:`railstab.profiles.elastic_kernels`), and near a jump two
+patches share the load, so the effective (force-weighted) rolling radius, contact
+angle and roll are continuous.
 
 :func:`elastic_contact_geometry` solves, for each lateral displacement y, the
-height and the roll of the wheelset for which the contact points of each wheel
+height and the roll of the wheelset for which the contact patches of each wheel
 carry its load (sum of their vertical forces = ``wheel_load`` on each side: the
 roll balance of a wheelset loaded equally at both journals; kernels:
 :mod:`railstab.profiles.elastic_kernels`; equilibrium: scipy's MINPACK ``hybrj``
@@ -21,14 +22,17 @@ prescribed y they are not known physically (whatever holds the wheelset there
 takes them; in the bifurcation model the creep and flange forces do), and with
 them in the balance the 60-70 degree flange contact (lateral force ~ 1.5 Q)
 would roll the other wheel off its rail at 6.3-7.8 mm on S1002/60E1 1:40.  Like
-the rigid table, the result is then a property of the geometry and the load.  :func:`elastic_flanged_wheelset` gives
+the rigid table, the result is then a property of the geometry and the load.
+:func:`elastic_flanged_wheelset` gives
 :class:`~railstab.dynamics.carter_nonlinear.FlangedWheelset` the elastic Delta r(y).
 
 References
 ----------
 J. Piotrowski, H. Chollet, "Wheel-rail contact models for vehicle system dynamics
-including multi-point contact", Vehicle System Dynamics 43 (2005) 455-483 (contact
-points as the penetrating local minima of the gap; Hertz per point).
+including multi-point contact", Vehicle System Dynamics 43 (2005) 455-483 (multi-point
+and non-Hertzian contact from the interpenetration of the undeformed profiles).
+Y. Ayasse, H. Chollet, "Determination of the wheel rail contact patch in
+semi-Hertzian conditions", Vehicle System Dynamics 43 (2005) 161-172 (strips).
 K. L. Johnson, Contact Mechanics, 1985, §4.2 (Hertz's constant of an elliptical contact).
 """
 
@@ -64,8 +68,8 @@ ELASTIC_FIELDS: dict[str, FieldSpec] = {
                   lower=0.0, lower_open=True, upper=1e7),
         FieldSpec("young_modulus", "Pa", "E", "Young's modulus of wheel and rail", lower=1e6, upper=1e20),
         FieldSpec("poisson_ratio", "-", "nu", "Poisson's ratio of wheel and rail", lower=0.0, upper=0.4999),
-        FieldSpec("stiffness", "N/m^1.5", "K", "constant Hertz constant of every contact (instead of the "
-                  "curvatures)", lower=0.0, lower_open=True),
+        FieldSpec("stiffness", "N/m^1.5", "K", "constant Hertz constant of the point contacts on knife-edge "
+                  "rails (instead of the curvatures)", lower=0.0, lower_open=True),
     ]
 }
 
@@ -83,14 +87,17 @@ class ElasticContactGeometry:
     height : ndarray (n,)
         Height of the axle centre above the plane of the (undeformed) rail tops [m].
     left, right : dict of ndarray (n,)
-        Per wheel, force-weighted over its contact points: ``rolling_radius`` [m],
-        ``contact_angle`` [rad] (positive towards the flange); and ``normal_force``
-        (sum N_i) [N], ``vertical_force`` (sum F_z,i) [N], ``lateral_force`` (sum
-        F_y,i, on the wheel) [N], ``contacts`` (number of points) [-].
+        Per wheel, weighted by the normal force over its whole contact:
+        ``rolling_radius`` [m], ``contact_angle`` [rad] (positive towards the
+        flange); and ``normal_force`` (sum N) [N], ``vertical_force`` (sum F_z) [N],
+        ``lateral_force`` (sum F_y, on the wheel) [N], ``contacts`` (number of
+        patches or points) [-].
     points : dict
-        ``points[side][column]``: (n, MAX_CONTACTS) arrays of each contact point, the
-        columns of :data:`~railstab.profiles.elastic_kernels.POINT_COLUMNS` (NaN where
-        a row has fewer points; ordered deepest first at each y).
+        ``points[side][column]``: (n, MAX_CONTACTS) arrays of each contact patch, the
+        columns of :data:`~railstab.profiles.elastic_kernels.POINT_COLUMNS`
+        (force-weighted position, radius and angle; ``penetration`` the deepest
+        normal overlap, ``stiffness`` N / penetration^1.5; NaN where a row has fewer
+        patches; largest load first).  On knife edges: the Hertz points, deepest first.
     converged : ndarray of bool (n,)
         The equilibrium was found (NaN rows otherwise).
     wheel_load : float
@@ -212,7 +219,7 @@ def elastic_contact_geometry(track: WheelsetTrack, lateral, wheel_load: float, *
     ----------
     track : WheelsetTrack
         Profiles and track settings (its ``secondary_separation`` [m] is the least
-        distance along the wheel profile between two contact points of one wheel).
+        distance along the wheel profile between two point contacts on a knife edge).
     lateral : array_like
         Lateral displacements y [m], |y| <= 0.05.
     wheel_load : float
@@ -222,8 +229,8 @@ def elastic_contact_geometry(track: WheelsetTrack, lateral, wheel_load: float, *
     poisson_ratio : float
         nu [-].
     stiffness : float, optional
-        A constant Hertz constant K [N/m^1.5] for every contact instead of the one of
-        the local curvatures (for rails without a curvature to read, knife edges).
+        A constant Hertz constant K [N/m^1.5] of the point contacts on knife-edge rails
+        (rails narrower than a few wheel nodes), instead of the one of the curvatures.
 
     Returns
     -------
@@ -231,15 +238,17 @@ def elastic_contact_geometry(track: WheelsetTrack, lateral, wheel_load: float, *
 
     Notes
     -----
-    Per contact point i (:mod:`railstab.profiles.elastic_kernels`):
-    N_i = K_i delta_i^(3/2), delta_i = -g_i cos a_i (Hertz, Johnson 1985 eq. (4.25)
-    in the form delta ~ N^(2/3)); the equilibrium
+    Each wheel node over its rail with a negative vertical gap g is a strip carrying
+    dN = E* psi(B/A) (-g) dy along the rail normal, psi calibrated on Hertz's
+    N = K_H delta^(3/2) (Johnson 1985 §4.2; kernel notes); the equilibrium
 
-        sum_(i on L) N_i cos a_i = Q,    sum_(i on R) N_i cos a_i = Q
+        sum_(strips of L) dN cos a = Q,    sum_(strips of R) dN cos a = Q
 
-    is solved for the height z_c and the roll phi of the axle centre.  The rolling radius and the contact angle of a wheel are the means over
-    its points weighted by N_i.  Rows whose equilibrium is not found (a wheel off
-    its rail) are NaN with ``converged`` False.
+    is solved for the height z_c and the roll phi of the axle centre.  The rolling
+    radius and the contact angle of a wheel are the means over its strips weighted
+    by dN; ``points`` holds the patches (runs of penetrating strips split at the
+    local maxima of the gap).  Rows whose equilibrium is not found (a wheel off its
+    rail) are NaN with ``converged`` False.
     """
     lateral = _check_lateral(lateral)
     wheel_load = ELASTIC_FIELDS["wheel_load"].check(wheel_load, "elastic.")
