@@ -245,3 +245,32 @@ def test_bad_inputs(track_40, field, kwargs):
     load = arguments.pop("wheel_load")
     with pytest.raises(RailstabInputError, match=field):
         elastic_contact_geometry(track_40, [0.0], load, **arguments)
+
+
+@pytest.mark.slow
+def test_continuation_passes_the_rigid_jumps(track_40, table_40):
+    """On the rigid table the branch of S1002/60E1 1:40 stops at the 5 mm contact jump
+    (profiles.nonlinear.flanged_wheelset); on the elastic one it grows past it, turns at a
+    fold above the Hopf speed, and its stable cycles are what a direct simulation settles on."""
+    from railstab.analysis.nonlinear_critical_speed import BifurcationSettings, bifurcation_diagram
+    from railstab.dynamics.carter_nonlinear import FlangedWheelsetSystem
+    from railstab.params import load_config
+    from railstab.profiles.elastic import elastic_flanged_wheelset
+
+    wheelset = load_config("table1").wheelset
+    model = elastic_flanged_wheelset(wheelset, track_40, geometry=table_40)
+    settings = BifurcationSettings(speed_min=5.0, speed_max=100.0, max_amplitude=0.03, max_orbits=40)
+    result = bifurcation_diagram(model, settings, methods=("continuation",))
+    branch = result.branch
+    assert branch.amplitudes.max() > 5.5 * MM
+    assert any(speed > result.hopf.parameter + 5.0 and 4 * MM < amplitude < 5 * MM
+               for speed, amplitude in result.folds)
+    system = FlangedWheelsetSystem(model)
+    stable = [o for o in branch.orbits if o.stable and 2 * MM < o.amplitude < 4 * MM]
+    assert stable
+    orbit = stable[len(stable) // 2]
+    _, states = system.simulate(1.2 * orbit.initial_state, orbit.parameter, 30.0)
+    settled = np.max(np.abs(states[-len(states) // 10:, 0]))
+    # the orbit is exact to the shooting tolerance; 30 s are ~200 periods, the perturbation
+    # decays with the leading Floquet multiplier per period
+    assert settled == pytest.approx(orbit.amplitude, rel=0.01)
