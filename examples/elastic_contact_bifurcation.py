@@ -10,7 +10,6 @@ Hopf speed, the folds and the ramp-down speed.  About 30 s.
 import sys
 from pathlib import Path
 
-import numpy as np
 
 from railstab.analysis.nonlinear_critical_speed import BifurcationSettings, bifurcation_diagram
 from railstab.params import load_config
@@ -30,7 +29,8 @@ elastic = elastic_contact_table(track, wheelset.normal_load)
 fig, (dr_ax, load_ax) = new_figure(7.0, 6.4, nrows=2, sharex=True)
 y = rigid.lateral / MM
 dr_ax.plot(y, rigid.delta_r / MM, ".", ms=2.5, color="C1", label="rigid (one point per wheel)")
-dr_ax.plot(y, elastic.delta_r / MM, "-", color="C0", lw=1.4, label=f"elastic, Q = {wheelset.normal_load / 1e3:.1f} kN")
+dr_ax.plot(y, elastic.delta_r / MM, "-", color="C0", lw=1.4,
+           label=f"elastic, Q = {wheelset.normal_load / 1e3:.1f} kN")
 dr_ax.set_ylabel("Δr = r_L - r_R [mm]")
 dr_ax.set_title("S1002 / 60E1 1:40, gauge 1435, flange back 1360")
 points = elastic.points["left"]

@@ -48,7 +48,6 @@ from railstab.creep.hertz import reduced_modulus
 from railstab.errors import RailstabInputError
 from railstab.params.fields import FieldSpec
 from railstab.profiles import elastic_kernels as ek
-from railstab.profiles import kernels
 from railstab.profiles.geometry import SIDES, _check_lateral, contact_geometry
 from railstab.profiles.track import WheelsetTrack, kernel_inputs
 

@@ -51,7 +51,7 @@ import numpy as np
 from numba import njit
 
 from railstab.creep.hertz import hertz_ellipse_kernel
-from railstab.profiles.kernels import _bracket3, _lagrange3, _locate, at, gaps, refine, silhouette
+from railstab.profiles.kernels import _bracket3, _lagrange3, _locate, gaps, refine, silhouette
 
 #: Most contact points kept per wheel.
 MAX_CONTACTS = 4
