@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from railstab.dynamics import kernel as K
 from railstab.dynamics.params import nonlinear_params_from_config
 from railstab.dynamics.simulation import run_from
 from railstab.params import load_config
@@ -38,9 +39,10 @@ def test_static_equilibrium_tends_to_the_rigid_geometry(ws02):
         roll = np.array([eq.roll for eq in equilibria])
         errors[penalty] = np.max(np.abs(roll - rigid) / np.abs(rigid))
         load = (nonlinear.vertical_load + wheelset.mass * nonlinear.gravity) / 2
-        for eq in equilibria:  # both treads carry the wheelset, penetrated by ~ N / eps_N
-            treads = np.array(eq.gaps)[[0, 2]]
-            assert np.all(treads < 0) and np.allclose(-treads, load / penalty, rtol=0.1)
+        for eq in equilibria:  # one tread piece per wheel carries the wheelset, penetrated by ~ N / eps_N
+            gaps = np.array(eq.gaps)
+            treads = [np.nanmin(gaps[system.pairs_of(wheel, K.ROLE_TREAD)]) for wheel in (K.WHEEL_LEFT, K.WHEEL_RIGHT)]
+            assert np.all(np.array(treads) < 0) and np.allclose(-np.array(treads), load / penalty, rtol=0.1)
     # the penalty solution converges to the rigid one linearly in the penetration N/eps_N
     # (0.45 mm -> 4.5 um): 100x stiffer, >= 50x closer; within 1 % at eps_N = 1e10 N/m
     assert errors[1e10] < errors[1e8] / 50

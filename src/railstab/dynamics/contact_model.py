@@ -48,8 +48,18 @@ class ContactPair:
         Geometric first guess (t_wheel at y = 0 [m], dt_wheel/dy [-], t_rail [m]),
         see :func:`railstab.dynamics.kernel.first_guess`.
     window : float
-        Broad phase: the pair is solved while side * y > window, side = +1 for the
-        left wheel, -1 for the right [m] (-inf: always).
+        Broad phase: the pair is solved while window < side * y < window_hi, side =
+        +1 for the left wheel, -1 for the right [m] (-inf: no lower end).
+    piece : bool
+        One of several pieces of a wheel profile: a local problem without a
+        contact point on the piece is "no own contact" (no force, restart from the
+        first guess), not a failure (:func:`railstab.dynamics.kernel._no_own_contact`).
+    window_hi : float
+        Upper end of the broad-phase window [m] (+inf: none).
+    full_range : (float, float)
+        Profile pieces: wheel parameters between which the contact has its full
+        stiffness, falling to 0 at the piece's ends beyond [m]
+        (:func:`railstab.dynamics.kernel.piece_weight`; default everywhere).
     """
 
     name: str
@@ -58,6 +68,9 @@ class ContactPair:
     role: str
     guess: tuple
     window: float = -math.inf
+    piece: bool = False
+    window_hi: float = math.inf
+    full_range: tuple = (-math.inf, math.inf)
 
     def __post_init__(self):
         if self.wheel not in WHEELS:
@@ -77,6 +90,9 @@ def pair_table(pairs) -> np.ndarray:
         table[k, K.P_RAIL] = pair.rail
         table[k, K.P_ROLE] = K.ROLE_TREAD if pair.role == "tread" else K.ROLE_FLANGE
         table[k, K.P_WINDOW] = pair.window
+        table[k, K.P_PIECE] = 1.0 if pair.piece else 0.0
+        table[k, K.P_WINDOW_HI] = pair.window_hi
+        table[k, K.P_FULL_LO], table[k, K.P_FULL_HI] = pair.full_range
     return table
 
 #: Local-solver settings: step tolerance [m], iterations per attempt, range band

@@ -130,8 +130,24 @@ P_T_RAIL = 2    #: first guess: rail profile parameter [m]
 P_WHEEL = 3     #: wheel of the pair: WHEEL_LEFT or WHEEL_RIGHT
 P_RAIL = 4      #: row of the pair's rail in ``rails``
 P_ROLE = 5      #: ROLE_TREAD or ROLE_FLANGE
-P_WINDOW = 6    #: broad phase: the pair is solved while side * y > window (side +1 left, -1 right) [m]
-PAIR_SIZE = 7
+P_WINDOW = 6    #: broad phase: the pair is solved while window < side * y < window_hi
+                #: (side +1 left, -1 right) [m]
+P_PIECE = 7     #: 1: one of several pieces of a wheel profile (see :func:`_no_own_contact`), 0: not
+P_WINDOW_HI = 8  #: upper end of the broad-phase window [m] (+inf: none)
+P_FULL_LO = 9   #: profile pieces: wheel parameter where the full contact stiffness starts [m]
+P_FULL_HI = 10  #: ... and ends [m] (see :func:`piece_weight`; -inf / +inf: everywhere)
+PAIR_SIZE = 11
+
+#: Local-solver budget of a profile piece's search for its own contact from the
+#: geometric guess (Newton iterations per attempt, first-guess grid): the guess is
+#: the rigid contact on the piece, where an own contact converges in 3-7 iterations
+#: (measured); without one the search is abandoned early (most steps of such a piece).
+PROBE_MAX_ITER = 12
+PROBE_GRID = 2
+
+#: Status of a profile piece whose local problem has no contact point on the piece
+#: (its contact is on a neighbouring piece); -1 is "not solved" (broad phase).
+NO_OWN_CONTACT = -2
 
 WHEEL_LEFT, WHEEL_RIGHT = 0, 1
 #: Roles: a tread part must always find its contact point (an intersection or a
@@ -143,6 +159,9 @@ ROLE_TREAD, ROLE_FLANGE = 0, 1
 #: left flank, right tread, right flank; wheel and role columns of their pair table.
 N_PAIRS = 4
 _CONICAL_TABLE = np.zeros((N_PAIRS, PAIR_SIZE))
+_CONICAL_TABLE[:, P_WINDOW_HI] = np.inf
+_CONICAL_TABLE[:, P_FULL_LO] = -np.inf
+_CONICAL_TABLE[:, P_FULL_HI] = np.inf
 _CONICAL_TABLE[:, P_WHEEL] = WHEEL_LEFT, WHEEL_LEFT, WHEEL_RIGHT, WHEEL_RIGHT
 _CONICAL_TABLE[:, P_ROLE] = ROLE_TREAD, ROLE_FLANGE, ROLE_TREAD, ROLE_FLANGE
 
@@ -170,7 +189,116 @@ def _side(pair):
 def _pair_needed(pair, y):
     """Broad phase: a pair is solved only when its wheel is within its window
     (the conical flank pairs: near flange contact; tread pairs: always, window -inf)."""
-    return _side(pair) * y > pair[P_WINDOW]
+    offset = _side(pair) * y
+    return offset > pair[P_WINDOW] and offset < pair[P_WINDOW_HI]
+
+
+@njit(cache=True)
+def _no_own_contact(k, status, trial, coords):
+    """A profile piece whose local problem found no valid contact point on the piece.
+
+    Its contact point has jumped to another piece (out of range), or the piece has
+    no contact point of its own any more: where the rigid contact jumps, the
+    piece's deepest point merges with the shallowest point of the untouched
+    stretch next to it and disappears (a fold: the local Newton does not converge
+    or ends on the intersection curve).  No force, no tangential history, and the
+    next solve restarts from the geometric guess, where the piece's own contact
+    appears when the wheelset comes back.  Invalid input and a flipped normal stay
+    solver failures; a wheel none of whose pieces is in contact is a loss of
+    contact.  With a penalty law the load leaves the piece in one step with
+    eps_N times its penetration at that moment (small when the untouched
+    stretch's clearance exceeds N/eps_N; measured in tests/profiles).
+    """
+    s = status[k]
+    if s == L.OUT_OF_RANGE or s == L.NOT_CONVERGED or s == L.INTERSECTION or s == L.NOT_A_CONTACT:
+        status[k] = NO_OWN_CONTACT
+        coords[k, :] = np.nan
+        trial[k, :] = 0.0
+
+
+@njit(cache=True)
+def _smoothstep(u):
+    if u <= 0.0:
+        return 0.0
+    if u >= 1.0:
+        return 1.0
+    return u * u * (3.0 - 2.0 * u)
+
+
+@njit(cache=True)
+def piece_weight(t, pair, wheel):
+    """Contact-stiffness weight w(t) in [0, 1] of a profile piece at its contact point t [m].
+
+    Notes
+    -----
+    1 on the stretch of the piece the rigid contact touches (``P_FULL_LO`` ..
+    ``P_FULL_HI``), falling smoothly (C1, 3u^2 - 2u^3) to 0 at the piece's ends
+    (``S_U1MIN``/``S_U1MAX`` of its surface), over the stretches the rigid contact
+    never touches: a partition of the untouched stretch between neighbouring
+    pieces.  The pair's normal and tangential forces are multiplied by w, i.e. its
+    penalties are w eps_N, w eps_T.  A penalty contact reaches the untouched
+    stretch only with a penetration of the order of N/eps_N (it vanishes in the
+    rigid limit); there the load passes continuously from one piece to the next
+    instead of jumping by eps_N g when the contact point leaves the piece.
+    """
+    lo, hi = wheel[L.S_U1MIN], wheel[L.S_U1MAX]
+    if t < pair[P_FULL_LO]:
+        return _smoothstep((t - lo) / (pair[P_FULL_LO] - lo))
+    if t > pair[P_FULL_HI]:
+        return _smoothstep((hi - t) / (hi - pair[P_FULL_HI]))
+    return 1.0
+
+
+@njit(cache=True)
+def _own_contact(k, w, wheel, pos, q, vel, omega, rail, rail_pos, rail_rot, pair, coords, options, law,
+                 trial, pair_out, status):
+    """A piece whose contact point is on an untouched stretch: look for its own contact too.
+
+    The local problem follows one point; on a piece whose point has moved onto an
+    untouched stretch (weight w < 1: the neighbouring piece's penetration reaching
+    over the cut) the piece's own contact on its touched stretch may have appeared
+    meanwhile, deeper.  A short search from the geometric guess, with a fresh
+    tangential history; the solution with the larger weighted normal force w N is
+    kept, so the load changes continuously when the point changes.
+
+    Returns
+    -------
+    float
+        The weight of the kept solution.
+    """
+    x = np.empty(4)
+    first_guess(pair, pos, q, x)
+    fresh = np.zeros(L.HISTORY_SIZE)
+    alt_trial = np.empty(L.HISTORY_SIZE)
+    alt_out = np.empty(L.OUT_SIZE)
+    zero = np.zeros(3)
+    max_iter, n_grid = options[L.O_MAX_ITER], options[L.O_NGRID]
+    options[L.O_MAX_ITER], options[L.O_NGRID] = PROBE_MAX_ITER, PROBE_GRID
+    alt = contact_step(wheel, pos, q, vel, omega, rail, rail_pos, rail_rot, zero, zero, x, options, law,
+                       fresh, alt_trial, alt_out)
+    options[L.O_MAX_ITER], options[L.O_NGRID] = max_iter, n_grid
+    if alt > L.PENETRATED:
+        return w
+    alt_w = piece_weight(x[0], pair, wheel)
+    if alt_w * alt_out[L.F_FN] <= w * pair_out[k, L.F_FN]:
+        return w
+    coords[k, :] = x
+    trial[k, :] = alt_trial
+    pair_out[k, :] = alt_out
+    status[k] = alt
+    return alt_w
+
+
+@njit(cache=True)
+def _scale_forces(out, w):
+    """Multiply the forces and moments of a pair's output row by w."""
+    out[L.F_FN] *= w
+    for i in range(3):
+        out[L.F_FORCE_A + i] *= w
+        out[L.F_MOMENT_A + i] *= w
+        out[L.F_FORCE_B + i] *= w
+        out[L.F_MOMENT_B + i] *= w
+        out[L.F_FT + i] *= w
 
 
 @njit(cache=True)
@@ -239,15 +367,28 @@ def contact_wrench(state, omega, model, wheels, rails, rail_pos, rail_rot, guess
             coords[k, :] = np.nan
             trial[k, :] = 0.0
             continue
+        probe = False
         if not math.isfinite(coords[k, 0]):
             first_guess(guess[k], pos, q, coords[k])
+            probe = guess[k, P_PIECE] != 0.0
+        if probe:  # a piece looking for its own contact: a short search from the guess
+            max_iter, n_grid = options[L.O_MAX_ITER], options[L.O_NGRID]
+            options[L.O_MAX_ITER], options[L.O_NGRID] = PROBE_MAX_ITER, PROBE_GRID
         status[k] = contact_step(wheels[k], pos, q, vel, omega, rails[int(guess[k, P_RAIL])], rail_pos, rail_rot,
                                  zero, zero, coords[k], options, law, history[k], trial[k],
                                  pair_out[k])
-        if status[k] == L.OUT_OF_RANGE:
-            # its contact point left the pair's part of the profile: start the next
-            # solve from the geometric guess again, in the part (a contact-point jump)
-            coords[k, :] = np.nan
+        if probe:
+            options[L.O_MAX_ITER], options[L.O_NGRID] = max_iter, n_grid
+        if guess[k, P_PIECE] != 0.0:
+            if status[k] > L.PENETRATED:
+                _no_own_contact(k, status, trial, coords)
+            else:
+                w = piece_weight(coords[k, 0], guess[k], wheels[k])
+                if w < 1.0:
+                    w = _own_contact(k, w, wheels[k], pos, q, vel, omega, rails[int(guess[k, P_RAIL])],
+                                     rail_pos, rail_rot, guess[k], coords, options, law, trial, pair_out,
+                                     status)
+                _scale_forces(pair_out[k], w)
         if model[M_TANGENTIAL] == TANGENTIAL_CREEP and pair_out[k, L.F_FN] > 0.0:
             creep_wrench(pos, vel, omega, model, pair_out[k])
         if status[k] == L.SEPARATED or status[k] == L.PENETRATED:

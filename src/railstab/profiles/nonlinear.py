@@ -5,11 +5,17 @@
 and saturating creep) the Delta r(y) of real profiles.
 
 :func:`profiled_model` assembles :mod:`railstab.dynamics`'s wheelset-on-rails model
-and replaces its conical wheels and circular rails by the profiles of a
-:class:`WheelsetTrack`: per wheel two surfaces of revolution (tread and flange parts
-of the profile, split at ``split``, so that tread and flange can touch at the same
-time, the dynamics' four-pair layout), per rail the extrusion of its inclined upper
-surface.  The first guesses of the local contact problem and the event thresholds
+(through its hook :func:`railstab.dynamics.simulation.wheelset_on_rails`) on the
+profiles of a :class:`WheelsetTrack`: per rail the extrusion of its inclined upper
+surface, per wheel several surfaces of revolution, the pieces of the profile
+between its contact-point jumps (:func:`profile_pieces`).  Each pair (piece, rail)
+follows one local contact point, and on a real profile the rigid contact point
+jumps (S1002 on 60E1 1:40: at |y| = 0.23, 4.99 and 6.27 mm): the profile is cut
+inside the stretches the rigid contact never touches (the jump gaps of the
+:class:`ContactTable`), so that every stretch it touches lies on a piece whose
+local problem has one contact point; a jump then moves the load from one pair to
+the next, and a two-point contact is two pairs in contact at once.  The first
+guesses of the local problems, the broad-phase windows and the event thresholds
 come from the rigid contact table of :mod:`railstab.profiles.geometry`.
 
 The model's other inputs (masses, inertias, suspension, penalty and friction,
@@ -19,29 +25,30 @@ speed, time step) are the dynamics' own (``WheelsetParams``, ``NonlinearParams``
 from __future__ import annotations
 
 import dataclasses
+import math
+from dataclasses import dataclass
 
 import numpy as np
 
+from railstab.errors import RailstabInputError
 from railstab.profiles.geometry import ContactTable
-from railstab.profiles.surfaces import _chord_parameter, rail_points, rail_surface, wheel_points, wheel_surface
+from railstab.profiles.surfaces import (
+    _chord_parameter,
+    rail_points,
+    rail_surface,
+    wheel_parameter,
+    wheel_piece_surface,
+)
 from railstab.profiles.track import WheelsetTrack
 
 MM = 1e-3
-#: Default split between tread and flange parts of the wheel profile [m] (S1002 B/C limit).
+#: Wheel profile coordinate separating tread and flange [m] (S1002 B/C limit): a piece
+#: all of whose rigid contacts lie at s <= this is a flange part.
 TREAD_FLANGE_SPLIT = -26.0 * MM
 SIDES = ("left", "right")
-
-
-def _parts(track: WheelsetTrack, split: float):
-    lo = float(track.wheel.lateral.min())
-    hi = float(track.wheel.lateral.max())
-    return (split, hi), (lo, split)  # tread, flange
-
-
-def _wheel_t(track, side, part, step, s_value):
-    s, axial, radius = wheel_points(track, side, part, step)
-    order = np.argsort(s)
-    return np.interp(s_value, s[order], _chord_parameter(axial, radius)[order])
+#: A contact on a wheel moving by more than this between neighbouring table rows is a
+#: candidate jump (bisected by :meth:`ContactGeometry.jumps`) [m].
+JUMP_THRESHOLD = 1.0 * MM
 
 
 def _rail_t(track, side, step, y_value):
@@ -49,44 +56,139 @@ def _rail_t(track, side, step, y_value):
     return np.interp(y_value, y, _chord_parameter(y, z))
 
 
-def guess_table(track: WheelsetTrack, table: ContactTable, split: float, step: float) -> np.ndarray:
-    """(t_wheel at y = 0, dt_wheel/dy, t_rail) per pair (left tread, left flange, right
-    tread, right flange), the dynamics' first-guess layout.
+def split_points(table: ContactTable, side: str = "left") -> np.ndarray:
+    """Wheel profile coordinates s [m] where :func:`profile_pieces` cuts the wheel of ``side``.
 
-    Per wheel part, a straight-line fit t_wheel(y) of the rigid contacts that lie on
-    that part for |y| <= 4 mm (the mean rail coordinate of those contacts); a part
-    not touched there starts at its rigid contact at the largest tabulated |y|.
+    One cut per contact-point jump of the rigid table, in the middle of the
+    stretch of profile the contact jumps over (s between ``wheel_from`` and
+    ``wheel_to``); no rigid contact of the table lies in that stretch (checked).
+    Sorted ascending.
     """
     geometry = table.geometry()
-    rows = []
-    for side in SIDES:
-        data = getattr(geometry, side)
-        sign = 1.0 if side == "left" else -1.0
-        for part in _parts(track, split):
-            on_part = (data["wheel_lateral"] >= part[0]) & (data["wheel_lateral"] <= part[1])
-            near = on_part & (np.abs(geometry.lateral) <= 4 * MM)
-            if np.count_nonzero(near) < 2:
-                far = on_part & (sign * geometry.lateral > 0)
-                near = np.zeros_like(on_part)
-                if far.any():
-                    near[np.flatnonzero(far)[np.argmax(sign * geometry.lateral[far])]] = True
-                else:
-                    near[np.argmax(sign * geometry.lateral)] = True
-            t_wheel = _wheel_t(track, side, part, step, np.clip(data["wheel_lateral"][near], *part))
-            if np.count_nonzero(near) >= 2:
-                slope, intercept = np.polyfit(geometry.lateral[near], t_wheel, 1)
-            else:
-                slope, intercept = 0.0, float(t_wheel[0])
-            rail_t = float(np.mean(_rail_t(track, side, step, data["y"][near])))
-            rows.append((intercept, slope, rail_t))
-    return np.array(rows)
+    touched = getattr(geometry, side)["wheel_lateral"]
+    touched = touched[np.isfinite(touched)]
+    cuts = []
+    for jump in geometry.jumps(threshold=JUMP_THRESHOLD):
+        if jump["side"] != side:
+            continue
+        lo, hi = sorted((float(jump["wheel_from"]), float(jump["wheel_to"])))
+        inside = (touched > lo) & (touched < hi)
+        if inside.any():  # the contact comes back into the gap at another y: not a clean jump
+            raise RailstabInputError("contact table", f"jump at y = {jump['lateral']:.6g} m",
+                                     "jumps over profile stretches no rigid contact touches")
+        cuts.append(0.5 * (lo + hi))
+    return np.unique(np.round(np.array(cuts, dtype=float), 9))
 
 
-def flange_onset(table: ContactTable, split: float) -> float:
-    """Smallest |y| [m] at which the rigid contact is on the flange part (s <= split)."""
+@dataclass(frozen=True)
+class ProfilePiece:
+    """A piece of one wheel's profile: a surface of its own, one contact pair.
+
+    Attributes
+    ----------
+    side : str
+    index : int
+        Position from the field side (0: the piece of the centred contact's tread end).
+    lateral_range : (float, float)
+        Profile coordinates s of its ends [m].
+    role : str
+        ``"tread"`` or ``"flange"``.
+    touched : (float, float)
+        Smallest and largest side * y [m] of the table rows whose rigid contact is on it.
+    contact_range : (float, float)
+        Smallest and largest profile coordinate s of those contacts [m].
+    """
+
+    side: str
+    index: int
+    lateral_range: tuple
+    role: str
+    touched: tuple
+    contact_range: tuple
+
+    @property
+    def name(self) -> str:
+        return f"{self.side}_{self.role}_{self.index}"
+
+
+def profile_pieces(track: WheelsetTrack, table: ContactTable, side: str = "left",
+                   split: float = TREAD_FLANGE_SPLIT) -> list:
+    """The wheel profile of ``side`` cut at :func:`split_points`, pieces touched by the table.
+
+    A piece's role is ``"flange"`` when all its rigid contacts lie at s <= ``split``.
+    """
     geometry = table.geometry()
-    on_flange = (geometry.left["wheel_lateral"] <= split) & (geometry.lateral > 0)
-    return float(geometry.lateral[on_flange].min()) if on_flange.any() else float(geometry.lateral.max())
+    data = getattr(geometry, side)
+    sign = 1.0 if side == "left" else -1.0
+    ends = np.r_[float(track.wheel.lateral.min()), split_points(table, side), float(track.wheel.lateral.max())]
+    # the contacts either side of each jump (bisected to 1e-6 m in y) bound the touched stretches
+    edges = np.array([j[key] for j in geometry.jumps(threshold=JUMP_THRESHOLD) if j["side"] == side
+                      for key in ("wheel_from", "wheel_to")], dtype=float)
+    pieces = []
+    for lo, hi in zip(ends[:-1][::-1], ends[1:][::-1]):  # from the field side
+        on = (data["wheel_lateral"] >= lo) & (data["wheel_lateral"] <= hi)
+        if not on.any():
+            continue
+        role = "flange" if np.all(data["wheel_lateral"][on] <= split) else "tread"
+        lateral = sign * geometry.lateral[on]
+        contacts = np.r_[data["wheel_lateral"][on], edges[(edges >= lo) & (edges <= hi)]]
+        pieces.append(ProfilePiece(side, len(pieces), (float(lo), float(hi)), role,
+                                   (float(lateral.min()), float(lateral.max())),
+                                   (float(contacts.min()), float(contacts.max()))))
+    return pieces
+
+
+def piece_guess(track: WheelsetTrack, table: ContactTable, piece: ProfilePiece, step: float) -> tuple:
+    """(t_wheel at y = 0, dt_wheel/dy, t_rail) of a piece, the dynamics' first-guess layout.
+
+    A straight-line fit t_wheel(y) of the rigid contacts on the piece within 4 mm of
+    the smallest |y| where it is touched (the mean rail coordinate of those
+    contacts); a piece touched at one row only starts at that contact.
+    """
+    geometry = table.geometry()
+    data = getattr(geometry, piece.side)
+    lo, hi = piece.lateral_range
+    on = (data["wheel_lateral"] >= lo) & (data["wheel_lateral"] <= hi)
+    nearest = np.min(np.abs(geometry.lateral[on]))
+    near = on & (np.abs(geometry.lateral) <= nearest + 4 * MM)
+    t_wheel = wheel_parameter(track, piece.side, piece.lateral_range, data["wheel_lateral"][near], step)
+    if np.count_nonzero(near) >= 2:
+        slope, intercept = np.polyfit(geometry.lateral[near], t_wheel, 1)
+    else:
+        slope, intercept = 0.0, float(t_wheel[0])
+    rail_t = float(np.mean(_rail_t(track, piece.side, step, data["y"][near])))
+    return float(intercept), float(slope), rail_t
+
+
+#: Broad-phase margin of a profile piece beyond the side * y where the rigid contact is
+#: on it [m]: covers the penalty contact's overlap of neighbouring pieces (measured
+#: <= 1 mm at eps_N = 1e8 N/m on S1002/60E1) and the contact shift of roll and yaw.
+PIECE_MARGIN = 2.0 * MM
+
+
+def piece_window(table: ContactTable, piece: ProfilePiece, margin: float = PIECE_MARGIN) -> tuple:
+    """Broad-phase window (lo, hi) of a piece [m]: solved while lo < side * y < hi, the side * y
+    range where the rigid contact is on it widened by ``margin``; open (-inf / +inf) at
+    an end of the range touched at the table's end."""
+    edge = float(table.lateral[-1]) - 1e-12
+    lo = -math.inf if piece.touched[0] <= -edge else piece.touched[0] - margin
+    hi = math.inf if piece.touched[1] >= edge else piece.touched[1] + margin
+    return lo, hi
+
+
+def piece_full_range(track: WheelsetTrack, piece: ProfilePiece, step: float) -> tuple:
+    """Wheel parameters (t_lo, t_hi) [m] of the stretch of a piece the rigid contact touches;
+    open (-inf / +inf) towards an end of the whole profile (the contact stiffness
+    fades only over the untouched stretches next to the cuts)."""
+    ends = float(track.wheel.lateral.min()), float(track.wheel.lateral.max())
+    t = wheel_parameter(track, piece.side, piece.lateral_range, np.array(piece.contact_range), step)
+    s_of_low_t = piece.contact_range[0] if t[0] <= t[1] else piece.contact_range[1]
+    t_lo, t_hi = sorted(float(v) for v in t)
+    s_of_high_t = piece.contact_range[1] if s_of_low_t == piece.contact_range[0] else piece.contact_range[0]
+    # the piece's end beyond the contact stretch on each side: a profile end or a cut
+    low_end = piece.lateral_range[0] if s_of_low_t == piece.contact_range[0] else piece.lateral_range[1]
+    high_end = piece.lateral_range[1] if s_of_high_t == piece.contact_range[1] else piece.lateral_range[0]
+    return (-math.inf if low_end in ends else t_lo, math.inf if high_end in ends else t_hi)
 
 
 def climb_onset(table: ContactTable) -> float:
@@ -94,6 +196,24 @@ def climb_onset(table: ContactTable) -> float:
     geometry = table.geometry()
     angles = np.where(geometry.lateral > 0, np.nan_to_num(geometry.left["contact_angle"], nan=-1.0), -1.0)
     return float(geometry.lateral[int(np.argmax(angles))])
+
+
+def profiled_pairs(track: WheelsetTrack, table: ContactTable, split: float = TREAD_FLANGE_SPLIT,
+                   step: float = 0.5 * MM, margin: float | None = None):
+    """Wheel surfaces and :class:`~railstab.dynamics.contact_model.ContactPair` of the profile pieces.
+
+    Returns ``(pieces, wheels, pairs)``: left pieces first, each from the field side.
+    """
+    from railstab.dynamics.contact_model import ContactPair
+
+    margin = PIECE_MARGIN if margin is None else margin
+    pieces = [p for side in SIDES for p in profile_pieces(track, table, side, split)]
+    wheels = [wheel_piece_surface(track, p.side, p.lateral_range, step) for p in pieces]
+    windows = [piece_window(table, p, margin) for p in pieces]
+    pairs = [ContactPair(p.name, p.side, SIDES.index(p.side), p.role, piece_guess(track, table, p, step),
+                         window=lo, window_hi=hi, piece=True, full_range=piece_full_range(track, p, step))
+             for p, (lo, hi) in zip(pieces, windows)]
+    return pieces, wheels, pairs
 
 
 def profiled_model(wheelset, nonlinear, track: WheelsetTrack, split: float = TREAD_FLANGE_SPLIT,
@@ -107,7 +227,7 @@ def profiled_model(wheelset, nonlinear, track: WheelsetTrack, split: float = TRE
     track : WheelsetTrack
         Profiles, gauge, inclination; its nominal radius should be the wheelset's.
     split : float
-        Wheel profile coordinate dividing the tread and flange surfaces [m].
+        Wheel profile coordinate from which a piece is a flange part [m].
     step : float
         Spline knot spacing of the contact surfaces [m] (0.5 mm: departs from the
         exact S1002 by < 1e-6 m, against ~1e-4 m of penalty penetration).
@@ -117,29 +237,23 @@ def profiled_model(wheelset, nonlinear, track: WheelsetTrack, split: float = TRE
     Returns
     -------
     WheelsetOnRails
-        For :func:`railstab.dynamics.simulation.static_equilibrium` and ``run_from``.
+        For :func:`settle` and :func:`railstab.dynamics.simulation.run_from`;
+        its pairs are the profile pieces of both wheels (:func:`profiled_pairs`,
+        S1002/60E1 1:40: four per wheel).
     """
-    from railstab.dynamics import kernel as K
-    from railstab.dynamics.contact_model import _stack, solver_options
-    from railstab.dynamics.simulation import FLANK_MARGIN, build_model
+    from railstab.dynamics.simulation import wheelset_on_rails
 
     table = table or ContactTable.build(track, lateral_max=12 * MM, step=0.05 * MM)
-    base = build_model(wheelset, nonlinear)
-    tread, flange = _parts(track, split)
-    wheels = [wheel_surface(track, side, part, step) for side in SIDES for part in (tread, flange)]
+    _, wheels, pairs = profiled_pairs(track, table, split, step)
     length = nonlinear.speed * nonlinear.duration + 10.0
     rails = [rail_surface(track, side, length, step) for side in SIDES]
-    model = base.model.copy()
     centred = table.lookup([0.0])
     # rails raised so that the centred rigid wheelset has its axle at r0, where the
     # dynamics' static equilibrium starts (its guess assumes contact at radius r0)
     rail_pos = np.array([0.0, 0.0, wheelset.rolling_radius - float(centred.height[0])])
-    model[K.M_FLANK_WINDOW] = max(0.0, flange_onset(table, split) - FLANK_MARGIN)
-    model[K.M_Y_CLIMB] = climb_onset(table)
-    model[K.M_Y_FALL] = float(track.wheel.lateral.max()) - float(centred.left["wheel_lateral"][0])
-    return dataclasses.replace(base, model=model, wheels=_stack(wheels), rails=_stack(rails), rail_pos=rail_pos,
-                               options=solver_options(wheels + rails),
-                               guess=guess_table(track, table, split, step))
+    y_fall = float(track.wheel.lateral.max()) - float(centred.left["wheel_lateral"][0])
+    return wheelset_on_rails(wheelset, nonlinear, wheels, rails, pairs, y_climb=climb_onset(table),
+                             y_fall=y_fall, rail_pos=rail_pos)
 
 
 def settle(system, table: ContactTable, lateral: float = 0.0, yaw: float = 0.0):

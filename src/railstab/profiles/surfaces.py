@@ -5,6 +5,10 @@
   along the axle, origin at the axle centre): the profile (axial a = Y, radius
   rho = r0 + h(s)) as a natural cubic spline, optionally only a part of it (tread
   or flange) so that tread and flange can be separate contact pairs;
+- :func:`wheel_piece_surface`: a piece of a wheel profile with straight
+  extensions beyond its ends and its contact range narrowed to the piece (one
+  contact pair per piece; a contact point that has left the piece is found on an
+  extension and reported out of range);
 - :func:`rail_surface`: a rail's upper surface, inclined and placed by gauge, as a
   :class:`~railstab.contact.ExtrusionSurface` in the track frame;
 - :func:`first_guess`: convective coordinates (t_wheel, angle, t_rail, x) of the
@@ -75,6 +79,55 @@ def wheel_surface(track: WheelsetTrack, side: str = "left", lateral_range=None, 
 
     _, axial, radius = wheel_points(track, side, lateral_range, step)
     return RevolutionSurface([_spline_points(axial, radius)])
+
+
+#: Length of the straight extensions of a wheel piece beyond its ends [m].
+PIECE_EXTENSION = 20.0 * MM
+
+
+def _end_tangents(spline):
+    """Unit tangents (a, rho) of a :class:`~railstab.contact.Spline` at its first and last knot."""
+    rows = spline.rows(0.0)
+    first, last = rows[0], rows[-1]
+    h = last[2] - last[1]
+    d0 = np.array([first[4], first[8]])
+    d1 = np.array([last[4] + 2 * last[5] * h + 3 * last[6] * h**2, last[8] + 2 * last[9] * h + 3 * last[10] * h**2])
+    return d0 / np.hypot(*d0), d1 / np.hypot(*d1)
+
+
+def wheel_parameter(track: WheelsetTrack, side: str, lateral_range, lateral, step: float = 0.1 * MM,
+                    extension: float = PIECE_EXTENSION) -> np.ndarray:
+    """Profile parameter t [m] of :func:`wheel_piece_surface` at profile coordinates s [m]."""
+    s, axial, radius = wheel_points(track, side, lateral_range, step)
+    order = np.argsort(s)
+    return extension + np.interp(lateral, s[order], _chord_parameter(axial, radius)[order])
+
+
+def wheel_piece_surface(track: WheelsetTrack, side: str, lateral_range, step: float = 0.1 * MM,
+                        extension: float = PIECE_EXTENSION):
+    """A piece ``lateral_range`` = (s_min, s_max) [m] of a wheel profile as a contact surface
+    with straight (conical) extensions of length ``extension`` [m] beyond its ends.
+
+    The contact range of the surface is the piece; the extensions continue the
+    piece's end tangents (C1), so that the local contact problem of
+    :mod:`railstab.contact` still has a smooth, well-posed solution when the
+    piece's contact point has left it (a contact-point jump to another piece)
+    and classifies it as out of range (no force).  Parameter: chord length from
+    the start of the first extension (:func:`wheel_parameter`).
+    """
+    from railstab.contact import RevolutionSurface, Segment
+    from railstab.contact.kernels import layout as L
+
+    _, axial, radius = wheel_points(track, side, lateral_range, step)
+    spline = _spline_points(axial, radius)
+    d0, d1 = _end_tangents(spline)
+    start, end = np.array([axial[0], radius[0]]), np.array([axial[-1], radius[-1]])
+    surface = RevolutionSurface([Segment(tuple(start - extension * d0), tuple(start)), spline,
+                                 Segment(tuple(end), tuple(end + extension * d1))])
+    length = float(_chord_parameter(axial, radius)[-1])
+    surface.data[L.S_U1MIN], surface.data[L.S_U1MAX] = extension, extension + length
+    surface.u1_range = (extension, extension + length)
+    return surface
 
 
 def rail_points(track: WheelsetTrack, side: str, step: float = 0.1 * MM):
