@@ -256,6 +256,23 @@ def profiled_model(wheelset, nonlinear, track: WheelsetTrack, split: float = TRE
                              y_fall=y_fall, rail_pos=rail_pos)
 
 
+def bounce_damping(wheelset, normal_penalty: float, ratio: float = 0.2) -> float:
+    """Normal contact damping c_N [N s/m] giving the wheelset's bounce mode the damping ``ratio``.
+
+    Notes
+    -----
+    The wheelset of mass m on its two penalty contacts: m z'' + 2 c_N z' + 2 eps_N z = 0,
+    omega = sqrt(2 eps_N / m), damping ratio zeta = c_N / (m omega), so
+    c_N = zeta sqrt(2 eps_N m).  On real profiles a contact-point jump changes the
+    contact force within a few steps (the load moves between pieces); without
+    damping (the WS presets have c_N = 0) each crossing leaves a bounce and roll
+    vibration of the wheels on their contacts that the next crossings pump up
+    until a wheel lifts off (measured: S1002/60E1 1:40, eps_N = 1e8 N/m, 30 m/s,
+    loss of contact at 0.38 s; with zeta = 0.2 the 2 s runs complete).
+    """
+    return ratio * float(np.sqrt(2.0 * normal_penalty * wheelset.mass))
+
+
 def settle(system, table: ContactTable, lateral: float = 0.0, yaw: float = 0.0):
     """Static equilibrium of a :func:`profiled_model` at ``lateral`` [m], started at the rigid roll.
 

@@ -1,0 +1,267 @@
+"""Real profiles in the nonlinear 3D wheelset through contact-point jumps (issue 6, part 4).
+
+S1002 on 60E1: the rigid contact point jumps (1:40 at |y| = 0.23, 4.99 and 6.27 mm); the
+wheel profiles are cut inside the stretches the jumps skip, one contact pair per piece.
+References: the rigid contact table (railstab.profiles.geometry, an independent solver),
+Klingel's kinematic wavelength of the rigid Delta r(y) (quadrature), statics.
+"""
+
+import numpy as np
+import pytest
+
+from railstab.contact.kernels import layout as L
+from railstab.dynamics import kernel as K
+from railstab.dynamics import outputs as O
+from railstab.dynamics.params import nonlinear_params_from_config
+from railstab.dynamics.simulation import _static_wrench, build_model, make_state, run_from
+from railstab.params import load_config
+from railstab.profiles import ContactTable, WheelsetTrack, contact_geometry, rail_60e1_profile, s1002_profile
+from railstab.profiles.nonlinear import bounce_damping, profile_pieces, profiled_model, settle, split_points
+
+MM = 1e-3
+
+
+@pytest.fixture(scope="module")
+def ws02():
+    config = load_config("ws02")
+    return config.wheelset, nonlinear_params_from_config(config)
+
+
+def _track(wheelset, inclination):
+    return WheelsetTrack(s1002_profile(), rail_60e1_profile(), nominal_radius=wheelset.rolling_radius,
+                         rail_inclination=inclination)
+
+
+@pytest.fixture(scope="module")
+def track40(ws02):
+    track = _track(ws02[0], 1 / 40)
+    return track, ContactTable.build(track, lateral_max=12 * MM, step=0.05 * MM)
+
+
+@pytest.fixture(scope="module")
+def track20(ws02):
+    track = _track(ws02[0], 1 / 20)
+    return track, ContactTable.build(track, lateral_max=12 * MM, step=0.05 * MM)
+
+
+def _loaded_contact(system, track, pair_out, state):
+    """Per wheel: (profile coordinate s [m], rolling radius [m]) of its most loaded pair."""
+    q, pos = K.unpack_rotation(state), state[K.ST_POS:K.ST_POS + 3]
+    out = {}
+    for wheel, sign in ((K.WHEEL_LEFT, 1.0), (K.WHEEL_RIGHT, -1.0)):
+        pairs = system.pairs_of(wheel)
+        k = pairs[np.argmax(pair_out[pairs, L.F_FN])]
+        arm = pair_out[k, L.G_PA:L.G_PA + 3] - pos
+        axial = q[:, 1] @ arm
+        out[wheel] = (sign * axial - track.taping_half_spacing, np.linalg.norm(arm - axial * q[:, 1]))
+    return out
+
+
+def test_cuts_lie_in_the_stretches_the_rigid_contact_jumps_over(track40):
+    track, table = track40
+    geometry = table.geometry()
+    jumps = [j for j in geometry.jumps() if j["side"] == "left"]
+    # S1002 / 60E1 1:40, 1435 / 1360 mm: jumps at y = 0.23, 4.99, 6.27 mm (rigid table, bisected)
+    assert [round(j["lateral"] / MM, 2) for j in jumps] == [0.23, 4.99, 6.27]
+    cuts = split_points(table, "left")
+    assert len(cuts) == 3
+    touched = geometry.left["wheel_lateral"]
+    for cut, jump in zip(sorted(cuts, reverse=True), jumps):
+        lo, hi = sorted((jump["wheel_from"], jump["wheel_to"]))
+        assert lo < cut < hi and not np.any((touched > lo) & (touched < hi))
+    pieces = profile_pieces(track, table, "left")
+    assert [p.role for p in pieces] == ["tread", "tread", "flange", "flange"]
+    # every rigid contact of the table is on exactly one piece
+    on = np.array([(touched >= p.lateral_range[0]) & (touched <= p.lateral_range[1]) for p in pieces])
+    assert np.all(on.sum(axis=0) == 1)
+    assert [p.name for p in profile_pieces(track, table, "right")] == [
+        "right_tread_0", "right_tread_1", "right_flange_2", "right_flange_3"]
+
+
+def test_conical_model_keeps_its_four_pairs(ws02):
+    system = build_model(*ws02)
+    assert system.pair_names == O.PAIRS and system.columns == O.COLUMNS
+    assert list(system.guess[:, K.P_WHEEL]) == [K.WHEEL_LEFT, K.WHEEL_LEFT, K.WHEEL_RIGHT, K.WHEEL_RIGHT]
+    assert list(system.guess[:, K.P_ROLE]) == [K.ROLE_TREAD, K.ROLE_FLANGE, K.ROLE_TREAD, K.ROLE_FLANGE]
+    assert list(system.guess[:, K.P_RAIL]) == [0, 0, 1, 1] and not system.guess[:, K.P_PIECE].any()
+    window = system.guess[:, K.P_WINDOW]  # treads always solved, flanks from clearance - margin
+    assert np.isneginf(window[[0, 2]]).all() and window[1] == window[3] == pytest.approx(0.011)
+
+
+def test_static_equilibrium_converges_to_the_rigid_table(ws02, track40):
+    """Roll, rolling-radius difference and contact position on the wheel of the settled
+    penalty model against the rigid table; the error is linear in the penetration
+    delta = N / eps_N (~45 kN: 45 um at 1e9, 4.5 um at 1e10 N/m).  Tolerances at 1e10:
+    roll <= delta / l (the two wheels' sinks differ by less than delta), Delta r <= 2 delta,
+    contact position <= 4 delta (the deepest point of a sunk conformal contact moves
+    along the profile: measured 2.9 delta on the flange root at y = 6 mm)."""
+    wheelset, nonlinear = ws02
+    track, table = track40
+    lateral = np.array([-4.0, -2.0, 1.0, 2.0, 3.0, 4.0, 5.5, 6.0]) * MM  # away from the jumps
+    rigid = table.lookup(lateral)
+    errors = {}
+    for penalty in (1e9, 1e10):
+        system = profiled_model(wheelset, nonlinear.replace(normal_penalty=penalty), track, table=table)
+        rows = []
+        for y in lateral:
+            eq = settle(system, table, y)
+            assert eq.converged
+            state = make_state((0.0, y, eq.vertical), 0.0, eq.roll, 0.0, system.model, 0.0)
+            _, _, pair_out, _ = _static_wrench(system, eq.vertical, eq.roll, y, 0.0)
+            c = _loaded_contact(system, track, pair_out, state)
+            rows.append((eq.roll, c[0][1] - c[1][1], c[0][0], c[1][0]))
+        rows = np.array(rows)
+        errors[penalty] = np.abs(rows - np.column_stack([rigid.roll, rigid.delta_r, rigid.left["wheel_lateral"],
+                                                         rigid.right["wheel_lateral"]])).max(axis=0)
+    delta = (nonlinear.vertical_load + wheelset.mass * nonlinear.gravity) / 2 / 1e10
+    assert errors[1e10][0] <= delta / wheelset.half_contact_spacing
+    assert errors[1e10][1] <= 2 * delta
+    assert np.all(errors[1e10][2:] <= 4 * delta)
+    assert np.all(errors[1e10] <= errors[1e9] / 5)  # linear in N / eps_N: 10x stiffer, >= 5x closer
+
+
+def test_load_moves_between_pieces_across_a_jump(ws02, track40):
+    """Static equilibria across the 4.99 mm jump (inner tread -> flange root of the left
+    wheel): both pieces carry load in a transition centred on the rigid jump whose width
+    scales with the penetration N / eps_N; the vertical forces balance the load, and the
+    load passes continuously (no sample carries more than half the transfer)."""
+    wheelset, nonlinear = ws02
+    track, table = track40
+    jump = [j for j in table.geometry().jumps() if j["side"] == "left"][1]["lateral"]
+    weight = nonlinear.vertical_load + wheelset.mass * nonlinear.gravity
+    widths, centres = {}, {}
+    for penalty, half, step in ((1e9, 0.5 * MM, 0.02 * MM), (1e10, 0.05 * MM, 0.002 * MM)):
+        system = profiled_model(wheelset, nonlinear.replace(normal_penalty=penalty), track, table=table)
+        lateral = np.arange(jump - half, jump + half + step / 2, step)
+        tread, flange = system.pair_names.index("left_tread_1"), system.pair_names.index("left_flange_2")
+        forces = []
+        for y in lateral:
+            eq = settle(system, table, y)
+            assert eq.converged and eq.vertical_contact_force == pytest.approx(weight, rel=1e-9)
+            forces.append(np.array(eq.normal_forces))
+        forces = np.array(forces)
+        both = (forces[:, tread] > 0) & (forces[:, flange] > 0)
+        assert forces[0, flange] == 0 and forces[-1, tread] == 0 and both.sum() >= 5
+        widths[penalty] = lateral[both][-1] - lateral[both][0]
+        centres[penalty] = 0.5 * (lateral[both][-1] + lateral[both][0])
+        share = forces[:, flange] / (forces[:, tread] + forces[:, flange])
+        assert np.all(np.diff(share) >= 0) and np.max(np.diff(share)) < 0.5
+    assert widths[1e9] / widths[1e10] == pytest.approx(10, rel=0.3)
+    assert abs(centres[1e10] - jump) < widths[1e10] and abs(centres[1e9] - jump) < widths[1e9]
+
+
+def test_left_right_mirror_symmetry_of_the_statics(ws02, track40):
+    """+-y give mirrored equilibria.  The right wheel and rail are sampled from their own
+    (mirrored) profiles, which agree to ~1e-8 m: forces to eps_N x 1e-8 m = 10 N, roll to
+    1e-8 m / l."""
+    wheelset, nonlinear = ws02
+    track, table = track40
+    system = profiled_model(wheelset, nonlinear.replace(normal_penalty=1e9), track, table=table)
+    n = system.n_pairs // 2
+    assert system.pair_names[n:] == tuple(name.replace("left", "right") for name in system.pair_names[:n])
+    for y in (1.0 * MM, 3.0 * MM, 5.0 * MM):
+        plus, minus = settle(system, table, y), settle(system, table, -y)
+        assert minus.roll == pytest.approx(-plus.roll, abs=1e-8 / wheelset.half_contact_spacing)
+        forces_plus, forces_minus = np.array(plus.normal_forces), np.array(minus.normal_forces)
+        np.testing.assert_allclose(forces_plus[:n], forces_minus[n:], atol=10.0)
+        assert np.count_nonzero(forces_plus) >= 2
+
+
+def _run(wheelset, nonlinear, track, table, lateral, speed, duration, penalty=1e9):
+    run = nonlinear.replace(speed=speed, duration=duration, initial_lateral_offset=lateral, normal_penalty=penalty,
+                            normal_damping=bounce_damping(wheelset, penalty),
+                            stop_on=("loss_of_contact", "derailment"))
+    system = profiled_model(wheelset, run, track, table=table)
+    return system, run_from(system, settle(system, table, lateral))
+
+
+def test_mirrored_start_gives_the_mirrored_motion(ws02, track40):
+    """+-y0 = 3 mm, 0.6 s (two crossings of the 0.23 mm jump): mirrored motion.  Which piece
+    carries a wheel is decided per time step, so the ~1e-8 m asymmetry of the sampled
+    profiles can move a transfer by a step (h F / m ~ 1e-4 s x 1 kN / 1250 kg ~ 1e-4 m/s):
+    y to 1e-5 m (0.3 % of the amplitude), each pair's mean load to 0.1 %."""
+    wheelset, nonlinear = ws02
+    track, table = track40
+    (system, plus), (_, minus) = (_run(wheelset, nonlinear, track, table, y0, 15.0, 0.6) for y0 in (3 * MM, -3 * MM))
+    assert plus.status.value == minus.status.value == "completed"
+    np.testing.assert_allclose(plus.lateral, -minus.lateral, atol=1e-5)
+    n = system.n_pairs // 2
+    for left, right in zip(system.pair_names[:n], system.pair_names[n:]):
+        a, b = plus.column(f"{left}_normal_force_N"), minus.column(f"{right}_normal_force_N")
+        assert np.mean(a) == pytest.approx(np.mean(b), rel=1e-3, abs=1.0)
+    assert np.mean(plus.column("left_tread_0_normal_force_N")) > 0
+    assert np.mean(plus.column("left_tread_1_normal_force_N")) > 0
+
+
+def _zero_crossings(t, y):
+    down = np.flatnonzero((y[:-1] > 0) & (y[1:] <= 0))
+    up = np.flatnonzero((y[:-1] < 0) & (y[1:] >= 0))
+    cross = np.concatenate([t[down] + (t[down + 1] - t[down]) * y[down] / (y[down] - y[down + 1]),
+                            t[up] + (t[up + 1] - t[up]) * y[up] / (y[up] - y[up + 1])])
+    return np.sort(cross)
+
+
+def _wheel_loads(result, system, wheel):
+    return sum(result.column(f"{system.pair_names[k]}_normal_force_N") for k in system.pairs_of(wheel))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("inclination, lateral, speed", [
+    (1 / 40, 3 * MM, 15.0), (1 / 40, 3 * MM, 30.0), (1 / 40, 5 * MM, 15.0), (1 / 20, 5 * MM, 15.0)])
+def test_runs_through_the_contact_jumps(ws02, track40, track20, inclination, lateral, speed):
+    """2 s of the unrestrained WS02 wheelset on S1002 / 60E1 (eps_N = 1e9 N/m, bounce
+    damping ratio 0.2): no loss of contact, both wheels loaded at every sample, the load
+    carried by several pieces of each wheel in turn (1:40: the 0.23 mm jump is crossed
+    every half cycle), the vertical contact force balancing the load on average."""
+    wheelset, nonlinear = ws02
+    track, table = track40 if inclination == 1 / 40 else track20
+    system, result = _run(wheelset, nonlinear, track, table, lateral, speed, 2.0)
+    assert result.status.value == "completed" and result.end_time == pytest.approx(2.0)
+    weight = nonlinear.vertical_load + wheelset.mass * nonlinear.gravity
+    total = 0.0
+    for wheel in (K.WHEEL_LEFT, K.WHEEL_RIGHT):
+        assert np.all(_wheel_loads(result, system, wheel) > 0)
+        loaded = [k for k in system.pairs_of(wheel)
+                  if np.any(result.column(f"{system.pair_names[k]}_normal_force_N") > 0)]
+        assert len(loaded) >= (2 if inclination == 1 / 40 else 1)
+        total = total + _wheel_loads(result, system, wheel)
+    # mean over the run: impulse balance, m (v_z(T) - v_z(0)) / T ~ 0; rows every 1 ms
+    # sample the contact vibration (~200 Hz) coarsely, hence 1 %
+    assert np.mean(total) == pytest.approx(weight, rel=0.01)
+    if lateral == 5 * MM and inclination == 1 / 40:  # two-point contact: tread and flange root at once
+        tread = result.column("left_tread_1_normal_force_N")
+        flange = result.column("left_flange_2_normal_force_N")
+        assert np.any((tread > 0) & (flange > 0)) and "flange_contact" in result.events
+
+
+@pytest.mark.slow
+def test_wavelength_is_the_rigid_limit_one(ws02, track40):
+    """S1002 / 60E1 1:40 from y0 = 3 mm at 15 m/s: the period does not depend on the
+    penalty (eps_N = 1e8 and 1e10 N/m: the penalty transitions at the jumps do not change
+    it, to 0.2 %) and is within 2 % of Klingel's kinematic wavelength of the rigid Delta r(y)
+    (nonlinear oscillator y'' = -V^2 Delta r(y) / (2 e r0), exact quadrature; the 3D model
+    itself lies 0.5 % below Klingel on the cone of the same equivalent conicity and 1.4 %
+    above it here, an offset not explained by the kinematics)."""
+    from scipy.integrate import cumulative_trapezoid
+
+    wheelset, nonlinear = ws02
+    track, table = track40
+    wavelengths = {}
+    for penalty in (1e8, 1e10):
+        _, result = _run(wheelset, nonlinear, track, table, 3 * MM, 15.0, 3.0, penalty=penalty)
+        assert result.status.value == "completed"
+        crossings = _zero_crossings(result.time, result.lateral)
+        assert len(crossings) >= 9
+        wavelengths[penalty] = 2 * np.mean(np.diff(crossings)) * 15.0
+        amplitude = 0.5 * (result.lateral.max() - result.lateral.min())
+    assert wavelengths[1e8] == pytest.approx(wavelengths[1e10], rel=0.002)
+    geometry = table.geometry()
+    positive = geometry.lateral >= 0
+    potential = cumulative_trapezoid(geometry.delta_r[positive], geometry.lateral[positive], initial=0.0)
+    centred = contact_geometry(track, [0.0])
+    e, r0 = 0.5 * (centred.left["y"][0] - centred.right["y"][0]), centred.left["rolling_radius"][0]
+    theta = np.linspace(0.0, np.pi / 2, 100001)[:-1]
+    drop = np.interp(amplitude, geometry.lateral[positive], potential) - np.interp(
+        amplitude * np.sin(theta), geometry.lateral[positive], potential)
+    klingel = 4 * np.sqrt(e * r0) * np.trapezoid(amplitude * np.cos(theta) / np.sqrt(drop), theta)
+    assert wavelengths[1e10] == pytest.approx(klingel, rel=0.02)
