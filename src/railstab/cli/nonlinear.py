@@ -112,6 +112,21 @@ def _params(config, args, continue_on=()):
     return params.replace(**changes) if changes else params
 
 
+def _simulate(config, params, args):
+    """The conical model, or with a ``[profiles]`` table the real profiles (railstab.profiles.nonlinear)."""
+    from railstab.dynamics.simulation import simulate
+
+    if "profiles" not in config.extra:
+        return simulate(config.wheelset, params, progress=not args.quiet)
+    from railstab.profiles.nonlinear import simulate_profiled
+
+    for option in ("convergence", "critical_speed"):
+        if getattr(args, option):
+            raise RailstabInputError(f"--{option.replace('_', '-')}", "with a [profiles] table",
+                                     "the conical model (no [profiles] table)")
+    return simulate_profiled(config, params, progress=not args.quiet)
+
+
 def _report(result, quiet: bool) -> None:
     if quiet:
         return
@@ -124,14 +139,13 @@ def _report(result, quiet: bool) -> None:
 
 
 def run_simulate_nonlinear(args) -> int:
-    from railstab.dynamics.simulation import simulate
     from railstab.dynamics.studies import carter_reference, convergence_study, write_ws_outputs
 
     runs = [(label, config, _params(config, args, args.continue_on)) for label, config in _configs(args)]
     results, plotted = [], []
     with staged_output_dir(args.out) as stage:
         for label, config, params in runs:
-            result = simulate(config.wheelset, params, progress=not args.quiet)
+            result = _simulate(config, params, args)
             results.append(result)
             plotted.append(result)
             _report(result, args.quiet)

@@ -293,6 +293,41 @@ def settle(system, table: ContactTable, lateral: float = 0.0, yaw: float = 0.0):
     return equilibrium
 
 
+def simulate_profiled(config, nonlinear, progress: bool = False):
+    """Run the nonlinear wheelset on the profiles of a config's ``[profiles]`` table.
+
+    Parameters
+    ----------
+    config : railstab.params.Config
+        Its wheelset and ``[profiles]`` table (:func:`railstab.profiles.settings.track_from_config`).
+    nonlinear : railstab.dynamics.params.NonlinearParams
+        Contact, speed, loads, time step, events (the conical-profile fields are not used).
+    progress : bool
+        tqdm bar on stderr.
+
+    Returns
+    -------
+    railstab.dynamics.simulation.NonlinearResult
+        Settled at the initial offset and yaw with the rigid roll as start (:func:`settle`);
+        ``extra["profiles"]`` lists the pairs (profile pieces) used.
+    """
+    from railstab.dynamics.simulation import run_from
+    from railstab.profiles.settings import track_from_config
+
+    track = track_from_config(config)
+    table = ContactTable.build(track, lateral_max=12 * MM, step=0.05 * MM)
+    system = profiled_model(config.wheelset, nonlinear, track, table=table)
+    equilibrium = settle(system, table, nonlinear.initial_lateral_offset, nonlinear.initial_yaw)
+    result = run_from(system, equilibrium, progress=progress)
+    pieces = [p for side in SIDES for p in profile_pieces(track, table, side)]
+    result.extra["profiles"] = {
+        "rail_inclination": track.rail_inclination,
+        "pairs": [{"name": p.name, "role": p.role, "profile_range_m": list(p.lateral_range)} for p in pieces],
+        "cuts_m": [float(c) for c in split_points(table, "left")],
+    }
+    return result
+
+
 def flanged_wheelset(wheelset, track: WheelsetTrack, table: ContactTable | None = None, **model):
     """The bifurcation model (:class:`~railstab.dynamics.carter_nonlinear.FlangedWheelset`)
     with the rolling-radius difference of real profiles.
