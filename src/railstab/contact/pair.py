@@ -24,7 +24,7 @@ from railstab.errors import RailstabInputError
 
 
 def default_options(trust=None, surfaces=(), tol=1e-12, max_iter=50, band=1e-6, n_grid=7,
-                    warm=True, frozen=(False, False, False, False)):
+                    warm=True, frozen=(False, False, False, False), predict=True):
     """Options vector of the local solve (layout ``O_*``).
 
     Parameters
@@ -46,6 +46,12 @@ def default_options(trust=None, surfaces=(), tol=1e-12, max_iter=50, band=1e-6, 
         Try the given coordinates first.
     frozen : 4 bools
         Coordinates kept fixed (degeneration), order (ζ1, ζ2, θ1, θ2).
+    predict : bool
+        In a contact step (:func:`railstab.contact.kernels.laws.contact_step`) of a
+        pair in contact, start Newton from the coordinates plus their change over
+        the last committed step (linear extrapolation in time: for a rolling wheel
+        the material angle advances by V dt / r per step, which would otherwise
+        cost a Newton iteration or two).  Only the start changes, not the solution.
     """
     if trust is None:
         sizes = [s.data[L.S_SIZE] for s in surfaces] or [1.0]
@@ -63,6 +69,7 @@ def default_options(trust=None, surfaces=(), tol=1e-12, max_iter=50, band=1e-6, 
     o[L.O_TOL], o[L.O_MAX_ITER], o[L.O_TRUST] = tol, max_iter, trust
     o[L.O_BAND], o[L.O_NGRID], o[L.O_WARM] = band, n_grid, float(warm)
     o[L.O_FROZEN:L.O_FROZEN + 4] = [float(bool(f)) for f in frozen]
+    o[L.O_PREDICT] = float(bool(predict))
     return o
 
 

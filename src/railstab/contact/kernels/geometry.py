@@ -30,16 +30,21 @@ from railstab.contact.kernels import layout as L
 
 @njit(cache=True)
 def piece_index(surface, t):
-    """Index of the profile piece containing curve parameter ``t``.
+    """Index of the profile piece containing curve parameter ``t`` (bisection on the piece ends).
 
     Below the first piece the first one is used, above the last the last one, so
     that a Newton iterate slightly outside the range sees a smooth extension.
+    A spline profile has hundreds of pieces (S1002 at 0.5 mm knots: ~300), so the
+    search is a bisection, not a scan.
     """
-    n = int(surface[L.S_NPIECES])
-    for i in range(n - 1):
-        if t < surface[L.S_DATA + L.PIECE_WIDTH * i + 2]:
-            return i
-    return n - 1
+    lo, hi = 0, int(surface[L.S_NPIECES]) - 1
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if t < surface[L.S_DATA + L.PIECE_WIDTH * mid + 2]:  # t below the end t1 of piece mid
+            hi = mid
+        else:
+            lo = mid + 1
+    return lo
 
 
 @njit(cache=True)

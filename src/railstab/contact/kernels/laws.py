@@ -92,14 +92,17 @@ def rotate_to_normal(n_old, n_new, v, out):
 
     Rodrigues: R = I + [k]x + [k]x² / (1 + c), k = n_old × n_new, c = n_old·n_new.
     """
-    k, kv, kkv = np.empty(3), np.empty(3), np.empty(3)
-    _cross(n_old, n_new, k)
+    k0 = n_old[1] * n_new[2] - n_old[2] * n_new[1]
+    k1 = n_old[2] * n_new[0] - n_old[0] * n_new[2]
+    k2 = n_old[0] * n_new[1] - n_old[1] * n_new[0]
     c = n_old[0] * n_new[0] + n_old[1] * n_new[1] + n_old[2] * n_new[2]
-    _cross(k, v, kv)
-    _cross(k, kv, kkv)
+    kv0 = k1 * v[2] - k2 * v[1]
+    kv1 = k2 * v[0] - k0 * v[2]
+    kv2 = k0 * v[1] - k1 * v[0]
     f = 1.0 / (1.0 + c) if c > -1.0 + 1e-12 else 0.0
-    for i in range(3):
-        out[i] = v[i] + kv[i] + f * kkv[i]
+    out[0] = v[0] + kv0 + f * (k1 * kv2 - k2 * kv1)
+    out[1] = v[1] + kv1 + f * (k2 * kv0 - k0 * kv2)
+    out[2] = v[2] + kv2 + f * (k0 * kv1 - k1 * kv0)
 
 
 @njit(cache=True)
@@ -207,10 +210,11 @@ def _point_velocity(vel, omega, position, p, out):
 
 @njit(cache=True)
 def _moment(p, position, f, out):
-    r = np.empty(3)
-    for i in range(3):
-        r[i] = p[i] - position[i]
-    _cross(r, f, out)
+    """out = (p - position) x f."""
+    r0, r1, r2 = p[0] - position[0], p[1] - position[1], p[2] - position[2]
+    out[0] = r1 * f[2] - r2 * f[1]
+    out[1] = r2 * f[0] - r0 * f[2]
+    out[2] = r0 * f[1] - r1 * f[0]
 
 
 @njit(cache=True)
@@ -260,13 +264,16 @@ def contact_step(sa, pos_a, rot_a, vel_a, omega_a, sb, pos_b, rot_b, vel_b, omeg
     """
     history_out[:] = history_in
     ws = make_workspace()
+    was_in_contact = history_in[L.H_VALID] != 0.0
+    if was_in_contact and options[L.O_PREDICT] != 0.0:
+        predict_coordinates(history_in, x)
     status = solve_local_ws(sa, pos_a, rot_a, sb, pos_b, rot_b, x, options, out[:L.GEOM_SIZE], ws)
     _zero_forces(out)
     if status > L.PENETRATED:
         return status
-    n = out[L.G_N:L.G_N + 3].copy()
+    _store_step(sa, sb, x, was_in_contact, history_in, history_out)
+    n = out[L.G_N:L.G_N + 3]  # geometry slots: not written by the force assembly
     n_old = history_in[L.H_NORMAL:L.H_NORMAL + 3]
-    was_in_contact = history_in[L.H_VALID] != 0.0
     if was_in_contact and n[0] * n_old[0] + n[1] * n_old[1] + n[2] * n_old[2] < 0.0:
         return L.NORMAL_FLIPPED
     vrel = _relative_velocity(vel_a, omega_a, pos_a, vel_b, omega_b, pos_b, out)
@@ -276,7 +283,8 @@ def contact_step(sa, pos_a, rot_a, vel_a, omega_a, sb, pos_b, rot_b, vel_b, omeg
     _reset_history(x, n, ws[0][1], ws[0][2], history_out)
     if fn <= 0.0:
         return status
-    gt, ft, store = np.zeros(3), np.empty(3), np.empty(3)
+    vectors = np.zeros((3, 3))
+    gt, ft, store = vectors[0], vectors[1], vectors[2]
     if was_in_contact:
         tangential_gap(sa, pos_a, rot_a, ws[0][1], sb, pos_b, rot_b, ws[0][2], x, n, history_in,
                        int(law[L.L_TANGENT_GAP]), gt)
@@ -292,7 +300,8 @@ def contact_step(sa, pos_a, rot_a, vel_a, omega_a, sb, pos_b, rot_b, vel_b, omeg
 @njit(cache=True)
 def _relative_velocity(vel_a, omega_a, pos_a, vel_b, omega_b, pos_b, out):
     """v_A(p_A) - v_B(p_B) of the material contact points [m/s]; F_POINT written too."""
-    va, vb, vrel = np.empty(3), np.empty(3), np.empty(3)
+    velocities = np.empty((3, 3))
+    va, vb, vrel = velocities[0], velocities[1], velocities[2]
     _point_velocity(vel_a, omega_a, pos_a, out[L.G_PA:L.G_PA + 3], va)
     _point_velocity(vel_b, omega_b, pos_b, out[L.G_PB:L.G_PB + 3], vb)
     for i in range(3):
@@ -327,20 +336,49 @@ def tangential_gap(sa, pos_a, rot_a, ra, sb, pos_b, rot_b, rb, x, n, history, ru
 @njit(cache=True)
 def _assemble(fn, n, ft, gt, pos_a, pos_b, out):
     """Force f = f_n n + f_t on A and -f on B at F_POINT; moments about each reference point."""
-    f, mf, m = np.empty(3), np.empty(3), np.empty(3)
+    f, mf = out[L.F_FORCE_A:L.F_FORCE_A + 3], out[L.F_FORCE_B:L.F_FORCE_B + 3]
     for i in range(3):
         f[i] = fn * n[i] + ft[i]
         mf[i] = -f[i]
-        out[L.F_FORCE_A + i] = f[i]
-        out[L.F_FORCE_B + i] = mf[i]
         out[L.F_FT + i] = ft[i]
         out[L.F_GT + i] = gt[i]
     point = out[L.F_POINT:L.F_POINT + 3]
-    _moment(point, pos_a, f, m)
-    out[L.F_MOMENT_A:L.F_MOMENT_A + 3] = m
-    _moment(point, pos_b, mf, m)
-    out[L.F_MOMENT_B:L.F_MOMENT_B + 3] = m
+    _moment(point, pos_a, f, out[L.F_MOMENT_A:L.F_MOMENT_A + 3])
+    _moment(point, pos_b, mf, out[L.F_MOMENT_B:L.F_MOMENT_B + 3])
     out[L.F_FN] = fn
+
+
+@njit(cache=True)
+def predict_coordinates(history, x):
+    """Start of the local solve: ``x`` extrapolated in time from the last committed steps.
+
+    Notes
+    -----
+    Quadratic extrapolation x + 2 Δ_n - Δ_(n-1) when the two last steps were in
+    contact, linear x + Δ_n after one; the steps Δ are stored wrapped, so a
+    periodic coordinate (the wheel's material angle, which advances by V dt / r
+    per step) is extrapolated across its wrap.  Only the Newton start changes:
+    the error of the start, O(dt³) instead of O(dt), usually leaves one Newton
+    iteration (about a third of the cost of a warm-started contact step).
+    """
+    valid = history[L.H_STEPS_VALID]
+    for k in range(4):
+        step = history[L.H_STEP + k]
+        if valid >= 2.0:
+            x[k] += 2.0 * step - history[L.H_STEP_PREV + k]
+        elif valid >= 1.0:
+            x[k] += step
+
+
+@njit(cache=True)
+def _store_step(sa, sb, x, was_in_contact, history_in, history_out):
+    """Coordinate steps for :func:`predict_coordinates` (``H_STEP``, ``H_STEP_PREV``);
+    the count restarts when the pair was not in contact (its coordinates may be stale)."""
+    steps = _coordinate_steps(sa, sb, history_in[L.H_COORDS:L.H_COORDS + 4], x)
+    for k in range(4):
+        history_out[L.H_STEP_PREV + k] = history_in[L.H_STEP + k]
+        history_out[L.H_STEP + k] = steps[k]
+    history_out[L.H_STEPS_VALID] = min(history_in[L.H_STEPS_VALID] + 1.0, 2.0) if was_in_contact else 0.0
 
 
 @njit(cache=True)

@@ -46,7 +46,8 @@ O_BAND = 3         #: tolerance band on the parameter ranges [same unit as u]
 O_NGRID = 4        #: samples per coordinate of the geometric first guess
 O_WARM = 5         #: 1 = try the coordinates given as warm start first
 O_FROZEN = 6       #: 4 slots (6..9): 1 = coordinate kept at its given value
-OPTIONS_SIZE = 10
+O_PREDICT = 10     #: 1 = contact steps start from x extrapolated over the last committed steps
+OPTIONS_SIZE = 11
 
 # --- geometric output of the local solve ----------------------------------
 G_PA = 0           #: 3 slots: contact point on A, world [m]
@@ -89,7 +90,10 @@ H_GT = 8           #: 3 slots: stored (elastic) tangential gap [m]
 H_DISSIPATION = 11  #: cumulative frictional dissipation [J]
 H_SLIP = 12        #: cumulative slip distance [m]
 H_TANGENTS = 14    #: 12 slots: world tangents Γ_A,1, Γ_A,2, Γ_B,1, Γ_B,2 at the last step [m/unit]
-HISTORY_SIZE = 26
+H_STEP = 26        #: 4 slots: change of the coordinates over the last committed step (wrapped)
+H_STEP_PREV = 30   #: 4 slots: the same over the step before
+H_STEPS_VALID = 34  #: how many of H_STEP, H_STEP_PREV belong to consecutive steps in contact (0..2)
+HISTORY_SIZE = 35
 
 # --- output of a contact step (geometry + forces) --------------------------
 F_GEOM = 0                 #: GEOM_SIZE slots: the geometry above

@@ -554,6 +554,17 @@ def _finite(a):
 
 
 @njit(cache=True)
+def _finite_header(surface):
+    """The surface header (kind, ranges, sizes) is finite.  The piece data are not scanned
+    on every solve (a spline profile has thousands of floats); a NaN there makes the
+    Newton iterate non-finite, reported as ``NOT_CONVERGED``."""
+    s = 0.0
+    for k in range(L.S_DATA):
+        s += surface[k]
+    return math.isfinite(s)
+
+
+@njit(cache=True)
 def _penetrated_search(sa, pos_a, rot_a, sb, pos_b, rot_b, x, frozen, tol, max_iter, trust,
                        band, geom, ws):
     """From a point of the intersection curve to the penetrated solution."""
@@ -633,7 +644,7 @@ def solve_local_ws(sa, pos_a, rot_a, sb, pos_b, rot_b, x, options, geom, ws):
         frozen[k] = options[L.O_FROZEN + k] != 0.0
     geom[:] = np.nan
     geom[L.G_ITER] = 0
-    if not (_finite(sa) and _finite(sb) and _finite(pos_a) and _finite(pos_b)
+    if not (_finite_header(sa) and _finite_header(sb) and _finite(pos_a) and _finite(pos_b)
             and _finite(rot_a) and _finite(rot_b) and _finite(options)):
         return L.INVALID_INPUT
     tol, max_iter = options[L.O_TOL], int(options[L.O_MAX_ITER])
