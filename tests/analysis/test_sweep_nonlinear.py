@@ -41,7 +41,7 @@ def test_nonlinear_fields_are_validated_before_the_sweep():
 
 def test_batch_size_from_the_number_of_time_steps():
     evaluator = get_evaluator("nonlinear")
-    config = _config().with_overrides(["nonlinear.duration=2.0"]).to_dict()
+    config = _config().with_overrides(["nonlinear.duration=2.0", "nonlinear.time_step=1e-4"]).to_dict()
     # 2 s / 1e-4 s = 2e4 steps x 5e-5 s = 1 s per design -> 2 designs (~2 s) per batch
     assert default_batch_size(evaluator, config, 1000) == 2
 

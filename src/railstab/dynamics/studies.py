@@ -202,11 +202,11 @@ class ConvergenceStudy:
 
     @property
     def extrapolated_growth_rate(self) -> float:
-        """Richardson estimate 2 sigma(dt_min) - sigma(2 dt_min) [1/s] (first-order error).
+        """Richardson estimate (4 sigma(dt_min) - sigma(2 dt_min)) / 3 [1/s] (second-order error).
 
-        The first-order gap update of railstab.contact makes the growth-rate error
-        proportional to dt (-omega^2 dt / 2), so this is the dt -> 0 growth rate.
-        NaN unless the two finest steps are in ratio 2 and both runs completed.
+        The scheme (velocity Verlet, trapezoidal tangential-gap update) is second
+        order in dt, so this is the dt -> 0 growth rate.  NaN unless the two
+        finest steps are in ratio 2 and both runs completed.
         """
         if len(self.table) < 2:
             return math.nan
@@ -214,7 +214,7 @@ class ConvergenceStudy:
         if abs(coarse["time_step_s"] / fine["time_step_s"] - 2.0) > 1e-9 or not all(
                 row["status"] == "completed" for row in (coarse, fine)):
             return math.nan
-        return 2.0 * fine["growth_rate"] - coarse["growth_rate"]
+        return (4.0 * fine["growth_rate"] - coarse["growth_rate"]) / 3.0
 
     def to_dict(self) -> dict:
         return {"model": self.model, "table": self.table,
