@@ -8,15 +8,17 @@ Prints one JSON line:
   CLI run pays);
 - ``wall_per_simulated_s``: wall time per simulated second of WS02 at the
   preset time step, compiled (best of ``--repeat``);
-- ``realtime_factor``: simulated seconds per wall second (target >= 20);
-  ``coarse_realtime_factor`` the same at 4 x the preset time step;
+- ``realtime_factor``: simulated seconds per wall second at the preset time
+  step (target >= 20); ``realtime_factor_dt_1e-4`` the same at dt = 1e-4 s
+  (the former preset step, 2.5 x more steps); ``us_per_step`` both;
   ``load_average_1min`` says how busy the machine was;
 - ``python_wall_per_simulated_s``: the same algorithm with ``NUMBA_DISABLE_JIT=1``
   (every kernel runs as plain Python, i.e. ``.py_func``), over a short run and
   scaled per simulated second; ``speedup_vs_python`` is the ratio;
-- ``creep_cost_ratio``: wall time per simulated second of the ``ws-creep``
-  model (tangential_law = "creep") with each creep law, over the WS02
-  Coulomb-penalty run measured in the same process (ratios, not times);
+- ``creep_cost_ratio``: wall time per time step of the ``ws-creep`` model
+  (tangential_law = "creep") with each creep law, over that of the WS02
+  Coulomb-penalty run at dt = 1e-4 s measured in the same process (ratios, not
+  times; ws-creep runs at 1e-4 s);
   ``linearised_critical_speed_s`` the wall time of the step-map linearisation
   and Brent search of its critical speed.
 
@@ -58,7 +60,7 @@ def _subprocess(duration: float, env_extra: dict, output_step: float = 1e-3) -> 
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def _creep_costs(penalty_per_second: float, duration: float = 2.0) -> dict:
+def _creep_costs(penalty_per_step: float, duration: float = 2.0) -> dict:
     """Creep-law runs of the ws-creep preset relative to the penalty run, and the linearisation."""
     from railstab.dynamics.linearisation import linearised_critical_speed
     from railstab.dynamics.params import CREEP_LAWS, nonlinear_params_from_config
@@ -73,7 +75,7 @@ def _creep_costs(penalty_per_second: float, duration: float = 2.0) -> dict:
         simulate(config.wheelset, params.replace(duration=0.01))
         t0 = time.perf_counter()
         result = simulate(config.wheelset, params)
-        ratios[law] = round((time.perf_counter() - t0) / result.end_time / penalty_per_second, 3)
+        ratios[law] = round((time.perf_counter() - t0) / result.steps / penalty_per_step, 3)
     t0 = time.perf_counter()
     speed, _ = linearised_critical_speed(config.wheelset, nl, 70.0, 95.0)
     return {"creep_cost_ratio": ratios, "linearised_critical_speed_s": round(time.perf_counter() - t0, 3),
@@ -104,11 +106,14 @@ def main(argv=None) -> int:
         result = simulate(ws, nl)
         best = min(best, time.perf_counter() - t0)
     per_second = best / result.end_time
-    coarse = nl.replace(time_step=4.0 * nl.time_step, output_step=max(nl.output_step, 4.0 * nl.time_step))
-    t0 = time.perf_counter()
-    coarse_result = simulate(ws, coarse)
-    coarse_per_second = (time.perf_counter() - t0) / coarse_result.end_time
-    creep = _creep_costs(per_second)
+    fine = nl.replace(time_step=1e-4)
+    fine_best = float("inf")
+    for _ in range(max(1, args.repeat)):
+        t0 = time.perf_counter()
+        fine_result = simulate(ws, fine)
+        fine_best = min(fine_best, time.perf_counter() - t0)
+    fine_per_second = fine_best / fine_result.end_time
+    creep = _creep_costs(fine_best / fine_result.steps)
     python = _subprocess(args.python_duration, {"NUMBA_DISABLE_JIT": "1"}, output_step=nl.time_step)
     python_per_second = python["run_s"] / python["end_time"]
     print(json.dumps({
@@ -125,8 +130,9 @@ def main(argv=None) -> int:
         "wall_per_simulated_s": round(per_second, 5),
         "realtime_factor": round(1.0 / per_second, 2),
         "target_realtime_factor": 20.0,
-        "coarse_time_step_s": coarse.time_step,
-        "coarse_realtime_factor": round(1.0 / coarse_per_second, 2),
+        "us_per_step": round(best / result.steps * 1e6, 2),
+        "realtime_factor_dt_1e-4": round(1.0 / fine_per_second, 2),
+        "us_per_step_dt_1e-4": round(fine_best / fine_result.steps * 1e6, 2),
         "load_average_1min": round(os.getloadavg()[0], 2),
         "python_simulated_s": python["end_time"],
         "python_wall_per_simulated_s": round(python_per_second, 3),

@@ -6,14 +6,17 @@
   measures growth rate, period and amplitude at each step size, so that what is
   reported is the time-step-converged response, not one run at one dt.
 
-What the converged model shows (WS01-WS03, 10 s, dt = 2e-4, 1e-4, 5e-5 s)
--------------------------------------------------------------------------
-- period 0.7030 / 0.7055 / 0.7058 s (converged to 1e-5 s at every dt), close to
-  Klingel's kinematic 0.7079 s and to Carter's 0.7081 s;
-- envelope growth rate -0.0053/-0.0022/-0.0005 (WS01), -0.0079/-0.0039/-0.0020
-  (WS02), -0.0079/-0.0040/-0.0020 1/s (WS03): first order in dt and equal to
-  -omega^2 dt/2 (a half-step lead of the tangential-gap update, measured at
-  15 and 30 m/s), Richardson-extrapolated to +0.001, 0.000, 0.000 1/s;
+What the converged model shows (WS01-WS04, 10 s, dt = 5e-4 ... 6.25e-5 s)
+-----------------------------------------------------------------------
+- period 0.70302 / 0.70549 / 0.70575 / 0.70483 s (WS01-WS04, converged to 2e-6 s),
+  close to Klingel's kinematic 0.7079 s and to Carter's 0.7081 s;
+- envelope growth rate +0.00133/+0.00129/+0.00127/+0.00127 1/s (WS01),
+  -0.00003/-0.00001/0.00000/0.00000 (WS02), |sigma| <= 4e-6 (WS03) and
+  +0.00018/-0.00006/-0.00014/-0.00017 (WS04) as dt halves: the scheme is second
+  order (velocity Verlet, trapezoidal tangential-gap update); y(t) at the preset
+  2.5e-4 s is within 0.3 % (WS01-03) and 0.9 % (WS04) of y0 of the run at dt/4.
+  With the step-end tangents (``tangential_gap = "end_tangent"``) the growth rate
+  carries the first-order error -omega^2 dt / 2 (-0.0039 1/s at 1e-4 s);
 - Carter's linear wheelset at the same speed grows at +0.104 1/s.
 So the converged Coulomb-penalty wheelset does not hunt at 15 m/s: it performs
 a neutral kinematic oscillation whose amplitude stays at y0, for every eps_T of

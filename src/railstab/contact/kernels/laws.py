@@ -163,7 +163,10 @@ def trapezoidal_drift(sa, ra, sb, rb, x, history, drift):
     step end, a one-sided rule whose error per step is ½ (dΓ_A,α/dt) Δt Δζ^α:
     for the rolling wheel that is the yaw rate times the rolling distance, i.e.
     the lateral slip is computed with the yaw half a step ahead, a first-order
-    error in Δt (an artificial creep damping ε_T Δt / 2).  The trapezoidal rule,
+    error in Δt.  In stick, where a stiff ε_T enforces the kinematic constraint
+    ẏ = V ψ, the constraint becomes ẏ = V ψ(t + Δt/2): an envelope growth-rate
+    error -ω² Δt / 2 at the hunting frequency ω (measured on WS02/WS03 to 1 %;
+    smaller for a soft ε_T that does not enforce the constraint).  The trapezoidal rule,
     ½ (Γ_old + Γ) Δx with the tangents stored at the last step
     (``H_TANGENTS``), is second order.
     """
