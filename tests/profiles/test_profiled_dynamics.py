@@ -265,3 +265,46 @@ def test_wavelength_is_the_rigid_limit_one(ws02, track40):
         amplitude * np.sin(theta), geometry.lateral[positive], potential)
     klingel = 4 * np.sqrt(e * r0) * np.trapezoid(amplitude * np.cos(theta) / np.sqrt(drop), theta)
     assert wavelengths[1e10] == pytest.approx(klingel, rel=0.02)
+
+
+def test_events_follow_the_pair_table(ws02, track40):
+    """Loss of contact: a wheel none of whose pieces is penetrated; flange contact: a
+    penetrated flange piece; a piece without its own contact is neither."""
+    from railstab.dynamics import events as E
+
+    wheelset, nonlinear = ws02
+    track, table = track40
+    system = profiled_model(wheelset, nonlinear, track, table=table)
+    eq = settle(system, table, 3 * MM)
+    state = make_state((0.0, 3 * MM, eq.vertical), 0.0, eq.roll, 0.0, system.model, 0.0)
+    none, free, solved = K.NO_OWN_CONTACT, -1, L.PENETRATED
+    cases = [
+        ((none, solved, free, free, solved, none, free, free), set()),
+        ((none, none, free, free, solved, none, free, free), {E.EVENT_LOSS_OF_CONTACT}),
+        ((none, solved, solved, free, solved, none, free, free), {E.EVENT_FLANGE_CONTACT}),
+        ((none, L.SEPARATED, free, free, solved, none, free, free), {E.EVENT_LOSS_OF_CONTACT}),
+        ((L.INVALID_INPUT, solved, free, free, solved, none, free, free), {E.EVENT_SOLVER_FAILURE}),
+    ]
+    for status, expected in cases:
+        events = np.zeros(E.N_EVENTS)
+        K.detect_pair_events(state, system.model, np.array(status, dtype=np.int64), system.guess, events)
+        assert set(np.flatnonzero(events)) == expected
+
+
+def test_piece_weight_is_a_smooth_partition_over_the_untouched_stretches(ws02, track40):
+    """w = 1 where the rigid contact touches the piece, 0 at its cut ends, monotone and C1
+    in between; pieces at the profile's ends keep w = 1 there."""
+    wheelset, nonlinear = ws02
+    track, table = track40
+    system = profiled_model(wheelset, nonlinear, track, table=table)
+    for k in range(system.n_pairs):
+        pair, wheel = system.guess[k], system.wheels[k]
+        lo, hi = wheel[L.S_U1MIN], wheel[L.S_U1MAX]
+        t = np.linspace(lo, hi, 4001)
+        w = np.array([K.piece_weight(v, pair, wheel) for v in t])
+        full = (t >= pair[K.P_FULL_LO]) & (t <= pair[K.P_FULL_HI])
+        assert np.all((w >= 0) & (w <= 1)) and np.all(w[full] == 1.0)
+        assert (w[0] == 0.0) == np.isfinite(pair[K.P_FULL_LO]) and (w[-1] == 0.0) == np.isfinite(pair[K.P_FULL_HI])
+        assert np.max(np.abs(np.diff(w, 2))) < 1e-3  # no kink: second differences O(dt^2)
+        rising = t < pair[K.P_FULL_LO]
+        assert np.all(np.diff(w[rising]) >= 0) and np.all(np.diff(w[t > pair[K.P_FULL_HI]]) <= 0)
