@@ -240,6 +240,7 @@ class Branch:
         return np.array([o.stable for o in self.orbits])
 
     fold_points: list = field(default_factory=list)  # (parameter, amplitude) of each fold
+    step_kinds: list = field(default_factory=list)  # "start", then "arclength" or "amplitude" per orbit
 
     def folds(self) -> list:
         """Turning points of the branch in the parameter, refined (see :func:`refine_fold`)."""
@@ -278,6 +279,88 @@ def refine_fold(system: ShootingSystem, orbits: list, index: int, fun_at_amplitu
     return float(sign * best.fun), float(best.x)
 
 
+ARCLENGTH_STEP_FLOOR = 1e-2
+"""Smallest pseudo-arclength step, as a fraction of the initial ``step``, before the
+continuation falls back to steps in the amplitude."""
+AMPLITUDE_STEP_FIRST = 0.05
+"""First amplitude step of the fallback, in scaled units (1 unit = 1 % of ``amplitude_max``)."""
+AMPLITUDE_STEP_MIN = 1e-3
+"""Smallest amplitude step of the fallback, scaled (1e-5 of ``amplitude_max``): below it the step fails."""
+AMPLITUDE_NEWTON_ITERATIONS = 30
+"""Newton iterations allowed at fixed amplitude (fallback steps and fold refinement): where
+Delta r(y) is tabulated and steep the finite-difference Jacobian is poor and Newton converges
+only linearly (contraction ~0.3-0.5 per iteration seen at the S1002/60E1 flange onset)."""
+QUICK_CONVERGENCE = 5
+"""An amplitude step that converged in at most this many Newton iterations marks a smooth
+stretch of the branch: the next step tries the pseudo-arclength again."""
+
+
+class _Shooting:
+    """The scaled shooting equations of one branch and its two kinds of continuation step.
+
+    Unknowns u (scaled): the states but the phase one, the period, the parameter.  The
+    amplitude is the scaled unknown ``amp_index``; ``amp_row`` picks it out.
+    """
+
+    def __init__(self, system, scales, amplitude_start):
+        self.system, self.scales, self.amplitude_start = system, scales, amplitude_start
+        self.amp_index = system.amplitude_index - (system.amplitude_index > system.phase_index)
+        self.amp_row = np.zeros(scales.size)
+        self.amp_row[self.amp_index] = 1.0
+
+    def residual(self, u):
+        system, scales = self.system, self.scales
+        x0, period, parameter = _unpack(system, u, scales)
+        if not (period > 0 and parameter > 0):
+            return np.full(system.n_states, np.nan)
+        return (system.flow(x0, parameter, period) - x0) / _state_scales(scales, system)
+
+    def tangent(self, u, previous):
+        """Unit null vector of the shooting Jacobian at u, oriented along ``previous``
+        (or towards growing amplitude at the first orbit)."""
+        null = np.linalg.svd(_jacobian(self.residual, u, self.residual(u)))[2][-1]
+        reference = self.amp_row if previous is None else previous
+        return null if null @ reference > 0 else -null
+
+    def _accept(self, u_new):
+        return u_new is not None and _is_cycle(self.system, u_new, self.scales, self.amplitude_start)
+
+    def arclength_step(self, u, tangent, h, h_min):
+        """Pseudo-arclength predictor-corrector from u, halving h down to ``h_min``.
+
+        Returns (u_new, h, Newton iterations), u_new None when every step failed.
+        """
+        while h > h_min:
+            predictor = u + h * tangent
+            u_new, iterations = _newton(self.residual, predictor, constraint=(tangent, tangent @ predictor))
+            if self._accept(u_new):
+                return u_new, h, iterations
+            h *= 0.5
+        return None, h, 0
+
+    def solve_at_amplitude(self, guess, amplitude_scaled):
+        """Newton at a fixed (scaled) amplitude: the row :func:`refine_fold` uses too."""
+        return _newton(self.residual, guess, constraint=(self.amp_row, amplitude_scaled),
+                       max_iter=AMPLITUDE_NEWTON_ITERATIONS)
+
+    def amplitude_step(self, u, direction, da):
+        """Natural continuation with the amplitude as the parameter, from u by ``da``
+        (scaled, signed), halving |da| down to :data:`AMPLITUDE_STEP_MIN`.
+
+        The predictor moves along ``direction`` (the last tangent or secant) to the
+        new amplitude.  Returns (u_new, da, Newton iterations), u_new None on failure.
+        """
+        slope = direction[self.amp_index]
+        while abs(da) >= AMPLITUDE_STEP_MIN:
+            predictor = u + (da / slope) * direction if abs(slope) > 1e-3 else u.copy()
+            predictor[self.amp_index] = u[self.amp_index] + da
+            u_new, iterations = self.solve_at_amplitude(predictor, predictor[self.amp_index])
+            if self._accept(u_new):
+                return u_new, da, iterations
+            da *= 0.5
+        return None, da, 0
+
+
 def continue_from_hopf(system: ShootingSystem, hopf: HopfPoint, amplitude_start: float,
                        amplitude_max: float, parameter_range: tuple[float, float],
                        step: float = 0.3, max_points: int = 200, progress: bool = False) -> Branch:
@@ -295,7 +378,28 @@ def continue_from_hopf(system: ShootingSystem, hopf: HopfPoint, amplitude_start:
         Stop when the parameter leaves it.
     step : float
         Initial arclength step in scaled variables (1 unit ~ 1 % of ``amplitude_max``
-        or of the Hopf speed); it adapts between 1e-4 and 4 times this.
+        or of the Hopf speed); it adapts between :data:`ARCLENGTH_STEP_FLOOR` and 4
+        times this.
+    max_points : int
+        Largest number of orbits on the branch.
+    progress : bool
+        A progress bar on stderr.
+
+    Notes
+    -----
+    Each step is a pseudo-arclength predictor-corrector [2, sec. 4.4]: tangent t of the
+    branch (null vector of the shooting Jacobian), predictor u + h t, Newton on the
+    shooting equations with t . (u - u_pred) = 0.  Where the branch bends sharply (a
+    tabulated, steep Delta r(y) such as the S1002/60E1 flange onset) the corrector can
+    fail for every h down to ``ARCLENGTH_STEP_FLOOR * step``; the step then falls back
+    to natural continuation in the amplitude A (A the parameter, V an unknown: the
+    constraint row of :func:`refine_fold`), which is regular wherever the branch is not
+    turning in A, in adaptive steps (first :data:`AMPLITUDE_STEP_FIRST`, at least
+    :data:`AMPLITUDE_STEP_MIN`, at most ``step``, scaled).  After an amplitude step
+    that converged quickly the arclength step is tried again and taken over if it
+    works.  ``Branch.step_kinds`` records the kind of each step; folds (turning points
+    in V) found on either kind are refined by :func:`refine_fold`.  The branch ends
+    with status ``"continuation step failed"`` only when both kinds fail.
     """
     v = hopf.eigenvector
     v = v / v[system.amplitude_index]  # y-component real = 1
@@ -308,48 +412,38 @@ def continue_from_hopf(system: ShootingSystem, hopf: HopfPoint, amplitude_start:
     scales = np.abs(amplitude_scale * np.abs(v))
     scales = np.delete(np.maximum(scales, 1e-3 * amplitude_scale), system.phase_index)
     scales = np.concatenate([scales, [0.01 * hopf.period, 0.01 * max(hopf.parameter, 1e-12)]])
+    shooting = _Shooting(system, scales, amplitude_start)
 
-    def fun(u):
-        x0, period, parameter = _unpack(system, u, scales)
-        if not (period > 0 and parameter > 0):
-            return np.full(system.n_states, np.nan)
-        return (system.flow(x0, parameter, period) - x0) / _state_scales(scales, system)
-
-    amp_index = system.amplitude_index - (system.amplitude_index > system.phase_index)
-    amp_row = np.zeros(scales.size)
-    amp_row[amp_index] = 1.0
     u0 = _pack(system, x_guess, hopf.period, hopf.parameter, scales)
-    u, _ = _newton(fun, u0, constraint=(amp_row, u0 @ amp_row))
+    u, _ = _newton(shooting.residual, u0, constraint=(shooting.amp_row, u0 @ shooting.amp_row))
     if u is None:
         return Branch([], hopf, "no orbit near the Hopf point")
-    orbits = [_orbit(system, *_unpack(system, u, scales))]
+    orbits, kinds = [_orbit(system, *_unpack(system, u, scales))], ["start"]
     tangent = None
     status = "max_points"
     bar = tqdm(total=max_points, desc="continuation", disable=not progress or tqdm is None,
                leave=False) if tqdm else None
-    h = step
+    h, da, mode = step, AMPLITUDE_STEP_FIRST, "arclength"
     while len(orbits) < max_points:
-        f0 = fun(u)
-        jac = _jacobian(fun, u, f0)
-        null = np.linalg.svd(jac)[2][-1]
-        if tangent is None:
-            null = null if null @ amp_row > 0 else -null  # grow the amplitude first
-        elif null @ tangent < 0:
-            null = -null
-        tangent = null
         u_new = None
-        while h > 1e-4 * step:
-            predictor = u + h * tangent
-            u_new, iterations = _newton(fun, predictor, constraint=(tangent, tangent @ predictor))
-            if u_new is not None and _is_cycle(system, u_new, scales, amplitude_start):
-                break
-            u_new = None
-            h *= 0.5
+        if mode == "arclength":
+            tangent = shooting.tangent(u, tangent)
+            u_new, h, iterations = shooting.arclength_step(u, tangent, h, ARCLENGTH_STEP_FLOOR * step)
+            if u_new is not None:
+                kind, h = "arclength", min(h * (1.5 if iterations <= 3 else 1.0), 4 * step)
+            else:
+                mode, da = "amplitude", math.copysign(abs(da), tangent[shooting.amp_index])
         if u_new is None:
-            status = "continuation step failed"
-            break
+            u_new, da, iterations = shooting.amplitude_step(u, tangent, da)
+            if u_new is None:
+                status = "continuation step failed"
+                break
+            kind, tangent = "amplitude", (u_new - u) / np.linalg.norm(u_new - u)
+            if iterations <= QUICK_CONVERGENCE:  # smooth again: back to arclength
+                mode, h = "arclength", max(float(np.linalg.norm(u_new - u)), 2 * ARCLENGTH_STEP_FLOOR * step)
+            da = math.copysign(min(abs(da) * (1.5 if iterations <= 2 * QUICK_CONVERGENCE else 1.0), step), da)
+        kinds.append(kind)
         u = u_new
-        h = min(h * (1.5 if iterations <= 3 else 1.0), 4 * step)
         orbit = _orbit(system, *_unpack(system, u, scales))
         orbits.append(orbit)
         if bar is not None:
@@ -365,13 +459,12 @@ def continue_from_hopf(system: ShootingSystem, hopf: HopfPoint, amplitude_start:
 
     def parameter_at_amplitude(amplitude, near):
         guess = _pack(system, near.initial_state, near.period, near.parameter, scales)
-        target = amplitude / scales[amp_index]
-        solution, _ = _newton(fun, guess, constraint=(amp_row, target))
+        solution, _ = shooting.solve_at_amplitude(guess, amplitude / scales[shooting.amp_index])
         return _unpack(system, solution, scales)[2] if solution is not None else math.nan
 
     folds = [refine_fold(system, orbits, i, parameter_at_amplitude)
              for i in _turning_indices(np.array([o.parameter for o in orbits]))]
-    return Branch(orbits, hopf, status, folds)
+    return Branch(orbits, hopf, status, folds, kinds)
 
 
 # ----------------------------------------------------------- ramp-down
