@@ -15,6 +15,12 @@ Prints one JSON line:
 - ``python_wall_per_simulated_s``: the same algorithm with ``NUMBA_DISABLE_JIT=1``
   (every kernel runs as plain Python, i.e. ``.py_func``), over a short run and
   scaled per simulated second; ``speedup_vs_python`` is the ratio;
+- ``solve_ivp_wall_per_simulated_s``: the same model through
+  :mod:`railstab.dynamics.ode_reference` (rate form of the contact law,
+  ``solve_ivp`` DOP853 at rtol 1e-9, right-hand side in Python calling the
+  compiled contact kernels) over ``--ode-duration``; ``solve_ivp_python_*`` the
+  same with ``NUMBA_DISABLE_JIT=1`` (all plain Python) over ``--python-duration``;
+  ``speedup_vs_solve_ivp`` and ``speedup_vs_solve_ivp_python`` the ratios;
 - ``creep_cost_ratio``: wall time per time step of the ``ws-creep`` model
   (tangential_law = "creep") with each creep law, over that of the WS02
   Coulomb-penalty run at dt = 1e-4 s measured in the same process (ratios, not
@@ -53,9 +59,23 @@ print(json.dumps({{"import_s": t1 - t0, "run_s": t2 - t1, "status": result.statu
 """
 
 
-def _subprocess(duration: float, env_extra: dict, output_step: float = 1e-3) -> dict:
+ODE_SNIPPET = """
+import time, json
+from railstab.dynamics.studies import ws_model
+from railstab.dynamics.simulation import build_model, static_equilibrium
+from railstab.dynamics.ode_reference import integrate_rate_form
+ws, nl = ws_model("WS02", duration={duration})
+system = build_model(ws, nl)
+equilibrium = static_equilibrium(system, nl.initial_lateral_offset, 0.0)
+t0 = time.perf_counter()
+ode = integrate_rate_form(system, equilibrium, {duration})
+print(json.dumps({{"run_s": time.perf_counter() - t0, "end_time": float(ode.time[-1]), "n_rhs": ode.n_rhs}}))
+"""
+
+
+def _subprocess(duration: float, env_extra: dict, output_step: float = 1e-3, snippet: str = SNIPPET) -> dict:
     env = {**os.environ, **env_extra}
-    code = SNIPPET.format(duration=duration, output_step=output_step)
+    code = snippet.format(duration=duration, output_step=output_step)
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
@@ -87,6 +107,8 @@ def main(argv=None) -> int:
     parser.add_argument("--duration", type=float, default=10.0, help="simulated time of WS02 [s]")
     parser.add_argument("--python-duration", type=float, default=0.02,
                         help="simulated time of the plain-Python baseline [s]")
+    parser.add_argument("--ode-duration", type=float, default=0.5,
+                        help="simulated time of the solve_ivp baseline with compiled contact kernels [s]")
     parser.add_argument("--repeat", type=int, default=2)
     args = parser.parse_args(argv)
 
@@ -116,6 +138,10 @@ def main(argv=None) -> int:
     creep = _creep_costs(fine_best / fine_result.steps)
     python = _subprocess(args.python_duration, {"NUMBA_DISABLE_JIT": "1"}, output_step=nl.time_step)
     python_per_second = python["run_s"] / python["end_time"]
+    ode = _subprocess(args.ode_duration, {}, snippet=ODE_SNIPPET)
+    ode_per_second = ode["run_s"] / ode["end_time"]
+    ode_python = _subprocess(args.python_duration, {"NUMBA_DISABLE_JIT": "1"}, snippet=ODE_SNIPPET)
+    ode_python_per_second = ode_python["run_s"] / ode_python["end_time"]
     print(json.dumps({
         "benchmark": "nonlinear_ws02",
         "machine": f"{platform.machine()} {platform.processor() or ''} {os.cpu_count()} cpus".strip(),
@@ -137,6 +163,13 @@ def main(argv=None) -> int:
         "python_simulated_s": python["end_time"],
         "python_wall_per_simulated_s": round(python_per_second, 3),
         "speedup_vs_python": round(python_per_second / per_second, 1),
+        "solve_ivp_simulated_s": ode["end_time"],
+        "solve_ivp_rhs_calls": ode["n_rhs"],
+        "solve_ivp_wall_per_simulated_s": round(ode_per_second, 3),
+        "speedup_vs_solve_ivp": round(ode_per_second / per_second, 1),
+        "solve_ivp_python_simulated_s": ode_python["end_time"],
+        "solve_ivp_python_wall_per_simulated_s": round(ode_python_per_second, 2),
+        "speedup_vs_solve_ivp_python": round(ode_python_per_second / per_second, 1),
         **creep,
     }))
     return 0
