@@ -308,3 +308,21 @@ def test_piece_weight_is_a_smooth_partition_over_the_untouched_stretches(ws02, t
         assert np.max(np.abs(np.diff(w, 2))) < 1e-3  # no kink: second differences O(dt^2)
         rising = t < pair[K.P_FULL_LO]
         assert np.all(np.diff(w[rising]) >= 0) and np.all(np.diff(w[t > pair[K.P_FULL_HI]]) <= 0)
+
+
+def test_hook_rejects_an_inconsistent_pair_table(ws02, track40):
+    from railstab.dynamics.simulation import wheelset_on_rails
+    from railstab.errors import RailstabInputError
+    from railstab.profiles.nonlinear import profiled_pairs
+    from railstab.profiles.surfaces import rail_surface
+
+    wheelset, nonlinear = ws02
+    track, table = track40
+    _, wheels, pairs = profiled_pairs(track, table)
+    rails = [rail_surface(track, side, 10.0, 0.5 * MM) for side in ("left", "right")]
+    for bad_wheels, bad_pairs, field in ((wheels[:-1], pairs, "pairs"), (wheels[:4], pairs[:4], "pair wheels"),
+                                         (wheels, pairs[:1] + pairs[:1] + pairs[2:], "pair names")):
+        with pytest.raises(RailstabInputError, match=field):
+            wheelset_on_rails(wheelset, nonlinear, bad_wheels, rails, bad_pairs, y_climb=0.01, y_fall=0.05)
+    with pytest.raises(RailstabInputError, match="pair role"):
+        type(pairs[0])("x", "left", 0, "wheel", (0.0, 0.0, 0.0))

@@ -16,6 +16,7 @@ References
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 import time as _time
@@ -39,12 +40,12 @@ from railstab.dynamics.metrics import response_metrics
 from railstab.dynamics.params import NonlinearParams
 from railstab.dynamics.rotation import matrix_from_yaw_roll_spin
 from railstab.dynamics.track import wheel_geometry
-from railstab.errors import RunStatus
+from railstab.errors import RailstabInputError, RunStatus
 
 #: Simulated time per compiled chunk between progress updates [s].
 CHUNK_DURATION = 0.05
-#: The flank pairs are solved once a wheel is within this lateral distance of
-#: flank contact (broad phase; roll and yaw shift flank contact by far less) [m].
+#: The conical model's flank pairs are solved once a wheel is within this lateral
+#: distance of flank contact (broad phase; roll and yaw shift flank contact by far less) [m].
 FLANK_MARGIN = 0.004
 #: Corrections of the flank position in :func:`build_model`.
 FLANK_CORRECTIONS = 4
@@ -52,7 +53,13 @@ FLANK_CORRECTIONS = 4
 
 @dataclass
 class WheelsetOnRails:
-    """The assembled model: parameters plus the flat arrays the kernel uses."""
+    """The assembled model: parameters plus the flat arrays the kernel uses.
+
+    ``wheels`` holds one wheel surface per contact pair, ``guess`` the pair table
+    (layout ``K.P_*``: wheel, rail, role, broad-phase window, first guess),
+    ``pair_names`` the pairs' output-column prefixes.  :func:`build_model` gives the
+    conical model's four pairs, :func:`wheelset_on_rails` any others.
+    """
 
     wheelset: object
     nonlinear: NonlinearParams
@@ -186,8 +193,6 @@ def set_creep_law(system: "WheelsetOnRails", law) -> None:
 
 def with_flange_window(system: "WheelsetOnRails", window: float) -> "WheelsetOnRails":
     """A copy of ``system`` whose flange-role pairs are solved while side * y > ``window`` [m]."""
-    import dataclasses
-
     guess = system.guess.copy()
     guess[guess[:, K.P_ROLE] == K.ROLE_FLANGE, K.P_WINDOW] = window
     return dataclasses.replace(system, guess=guess)
@@ -290,12 +295,12 @@ def wheelset_on_rails(wheelset, nonlinear: NonlinearParams, wheels, rails, pairs
         With the creep law of its settled left-wheel contact when
         ``tangential_law = "creep"`` (:func:`contact_creep_law`).
     """
-    from railstab.errors import RailstabInputError
-
     if len(wheels) != len(pairs) or not pairs:
         raise RailstabInputError("pairs", len(pairs), f"one pair per wheel surface ({len(wheels)})")
     if any(not 0 <= p.rail < len(rails) for p in pairs):
         raise RailstabInputError("pair rail", [p.rail for p in pairs], f"rail rows 0..{len(rails) - 1}")
+    if {p.wheel for p in pairs} != {"left", "right"}:
+        raise RailstabInputError("pair wheels", sorted({p.wheel for p in pairs}), "pairs on both wheels")
     names = tuple(p.name for p in pairs)
     if len(set(names)) != len(names):
         raise RailstabInputError("pair names", names, "distinct names")
