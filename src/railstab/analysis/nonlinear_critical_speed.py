@@ -102,8 +102,9 @@ class BifurcationResult:
     def nonlinear_critical_speed(self) -> float:
         """Lowest speed with a hunting cycle on the branch [m/s].
 
-        An upper bound only when the continuation stopped early (see
-        :attr:`branch_complete`): a fold may lie beyond where it stopped.
+        An upper bound only when the continuation stopped early or the branch left
+        the speed range at its low end (see :attr:`critical_speed_is_upper_bound` and
+        :attr:`upper_bound_reason`): a fold may lie beyond where it stopped.
         """
         candidates = [v for v, _ in self.folds] + list(self.branch.parameters) + [self.hopf.parameter]
         return float(min(candidates))
@@ -112,6 +113,39 @@ class BifurcationResult:
     def branch_complete(self) -> bool:
         """The branch was followed to the amplitude limit or out of the speed range."""
         return self.branch.status in ("amplitude_max", "left the speed range")
+
+    @property
+    def critical_speed_is_upper_bound(self) -> bool:
+        """:attr:`nonlinear_critical_speed` bounds the true one from above only.
+
+        True when the continuation stopped early (a fold may lie beyond the last orbit)
+        or when the branch left the speed range below ``speed_min`` (the fold lies
+        below the range).
+        """
+        return bool(self.upper_bound_reason)
+
+    @property
+    def upper_bound_reason(self) -> str:
+        """Why :attr:`nonlinear_critical_speed` is only an upper bound ('' when it is not)."""
+        status = self.branch.status
+        if not self.branch_complete:
+            return f"branch incomplete: {status}"
+        p = self.branch.parameters
+        if status == "left the speed range" and p[-1] < self.settings.speed_min:
+            return f"branch left the speed range below speed_min = {self.settings.speed_min:g} m/s"
+        return ""
+
+    def critical_speed_text(self, digits: int = 2, short: bool = False) -> str:
+        """The nonlinear critical speed for people: '26.86 m/s', or for an upper bound
+        '≤ 36.72 m/s (branch incomplete: continuation step failed)' (``short``: the
+        reason without the status, for figure labels)."""
+        speed = f"{self.nonlinear_critical_speed:.{digits}f} m/s"
+        if not self.critical_speed_is_upper_bound:
+            return speed
+        reason = self.upper_bound_reason
+        if short:
+            reason = "branch incomplete" if not self.branch_complete else "fold below the speed range"
+        return f"≤ {speed} ({reason})"
 
     @property
     def hopf_type(self) -> str:
@@ -142,8 +176,11 @@ class BifurcationResult:
             "nonlinear_critical_speed_km_h": self.nonlinear_critical_speed * 3.6,
             "hopf_type": self.hopf_type,
             "folds": [{"speed_m_s": v, "amplitude_m": a} for v, a in self.folds],
+            "nonlinear_critical_speed_is_upper_bound": self.critical_speed_is_upper_bound,
+            "nonlinear_critical_speed_note": self.upper_bound_reason,
             "continuation_status": self.branch.status,
             "branch_complete": self.branch_complete,
+            "continuation_amplitude_steps": self.branch.step_kinds.count("amplitude"),
             "orbits": len(self.branch.orbits),
             "ramp_down_vanishing_speed_m_s": self.ramp.vanishing_parameter if self.ramp else None,
             "model": {

@@ -62,9 +62,10 @@ def run_bifurcation(args) -> int:
     print(f"linear (Hopf) critical speed   {result.hopf.parameter:.3f} m/s ({result.hopf_type} Hopf)")
     for speed, amplitude in result.folds:
         print(f"fold of the hunting branch     {speed:.3f} m/s at amplitude {amplitude * 1e3:.2f} mm")
-    bound = "" if result.branch_complete else (
-        f"  [upper bound: the continuation stopped early ({result.branch.status})]")
-    print(f"nonlinear critical speed       {vnl:.3f} m/s ({vnl * 3.6:.1f} km/h){bound}")
+    bound = "≤ " if result.critical_speed_is_upper_bound else "  "
+    print(f"nonlinear critical speed     {bound}{vnl:.3f} m/s ({vnl * 3.6:.1f} km/h)")
+    if result.critical_speed_is_upper_bound:
+        print(f"  upper bound only ({result.upper_bound_reason}); the ramp-down is the independent check")
     if result.ramp is not None:
         print(f"ramp-down: hunting vanishes at {result.ramp.vanishing_parameter:.2f} m/s "
               f"(step {settings.speed_step:g} m/s)")

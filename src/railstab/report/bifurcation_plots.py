@@ -24,8 +24,8 @@ def bifurcation_figure(result):
     ax.plot(result.hopf.parameter, 0, "s", color="C3", label=f"Hopf {result.hopf.parameter:.2f} m/s")
     for k, (speed, amplitude) in enumerate(result.folds):
         ax.plot(speed, amplitude * 1e3, "D", color="C2", label="fold" if k == 0 else None)
-    vc = result.nonlinear_critical_speed
-    ax.axvline(vc, color="C2", ls=":", lw=1.0, label=f"nonlinear critical speed {vc:.2f} m/s")
+    ax.axvline(result.nonlinear_critical_speed, color="C2", ls=":", lw=1.0,
+               label=f"nonlinear critical speed {result.critical_speed_text(short=True)}")
     ax.set_xlabel("speed V [m/s]")
     ax.set_ylabel("hunting amplitude max |y| [mm]")
     ax.set_title("Bifurcation diagram of the flanged wheelset")

@@ -1,0 +1,152 @@
+"""The continuation through a steep Delta r(y) (amplitude fallback) and honest reporting of
+incomplete branches.
+
+On the elastic S1002/60E1 1:40 table (railstab.profiles.elastic) Delta r(y) rises with a
+slope ~50 at the flange onset (~6.35 mm); the pseudo-arclength corrector stalls there and
+the continuation falls back to steps in the amplitude.  The fold (the nonlinear critical
+speed) is checked against the ramp-down, an independent method (time integration).
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from railstab.analysis.bifurcation import ramp_down
+from railstab.analysis.nonlinear_critical_speed import BifurcationSettings, bifurcation_diagram
+from railstab.dynamics.carter_nonlinear import FlangedWheelset, FlangedWheelsetSystem
+
+MM = 1e-3
+LOAD = 45371.25  # [N] per wheel, Table 1 (as tests/profiles/test_elastic_geometry.py)
+RAMP_STEP = 0.5  # [m/s] speed step of the ramp-down near the fold
+
+
+@pytest.fixture(scope="module")
+def elastic_model():
+    from railstab.params import load_config
+    from railstab.profiles import WheelsetTrack, rail_60e1_profile, s1002_profile
+    from railstab.profiles.elastic import elastic_contact_table, elastic_flanged_wheelset
+
+    wheelset = load_config("table1").wheelset
+    track = WheelsetTrack(s1002_profile(), rail_60e1_profile(), nominal_radius=0.45, rail_inclination=1 / 40)
+    table = elastic_contact_table(track, LOAD, lateral_max=12 * MM, step=0.05 * MM)
+    return elastic_flanged_wheelset(wheelset, track, geometry=table)
+
+
+@pytest.fixture(scope="module")
+def elastic_result(elastic_model):
+    settings = BifurcationSettings(speed_min=5.0, speed_max=100.0, max_amplitude=8 * MM, max_orbits=200)
+    return bifurcation_diagram(elastic_model, settings, methods=("continuation",))
+
+
+@pytest.fixture(scope="module")
+def elastic_ramp(elastic_model):
+    """Ramp-down from 66 m/s, above the upper fold (63.6 m/s) where the rest state and the small
+    cycles are gone and the motion settles on the large flange cycle; coarse steps to 30 m/s,
+    then RAMP_STEP through the fold."""
+    speeds = np.r_[np.arange(66.0, 30.0, -4.0), np.arange(30.0, 25.9, -RAMP_STEP)]
+    return ramp_down(FlangedWheelsetSystem(elastic_model), speeds, np.array([9.45 * MM, 0.0, 0.0, 0.0]),
+                     settle=3.0, measure=2.0, threshold=5e-4)
+
+
+def test_continuation_passes_the_flange_onset(elastic_result):
+    branch = elastic_result.branch
+    assert branch.status == "amplitude_max"
+    assert elastic_result.branch_complete and not elastic_result.critical_speed_is_upper_bound
+    kinds = branch.step_kinds
+    assert len(kinds) == len(branch.orbits)
+    first = kinds.index("amplitude")  # the fallback was needed ...
+    assert branch.orbits[first].amplitude > 6.0 * MM  # ... at the flange onset
+    assert "arclength" in kinds[first:]  # and the arclength took over again
+    # every orbit is periodic to the shooting's tolerance, whichever step produced it
+    system = FlangedWheelsetSystem(elastic_result.model)
+    for orbit in branch.orbits[first - 2::6]:
+        end = system.flow(orbit.initial_state, orbit.parameter, orbit.period)
+        assert np.max(np.abs(end - orbit.initial_state)[:2]) < 1e-8
+
+
+def test_fold_below_the_flange_onset_is_the_critical_speed(elastic_result):
+    lower = min(elastic_result.folds)
+    speed, amplitude = lower
+    assert elastic_result.nonlinear_critical_speed == speed
+    assert 26.0 < speed < 28.0 and 6.5 * MM < amplitude < 7.5 * MM
+    # unstable cycles on the inner side of the fold, stable ones beyond it (Floquet)
+    branch = elastic_result.branch
+    inner = [o.stable for o in branch.orbits if 6.45 * MM < o.amplitude < amplitude - 0.1 * MM]
+    outer = [o.stable for o in branch.orbits if amplitude + 0.1 * MM < o.amplitude < 7.5 * MM]
+    assert inner and not any(inner) and outer and all(outer)
+
+
+def test_fold_lies_in_the_ramp_down_bracket(elastic_result, elastic_ramp):
+    """The ramp-down's last hunting speed and first speed without hunting bracket the fold: the
+    tolerance is the ramp's speed step RAMP_STEP (its only resolution limit at the fold)."""
+    ramp = elastic_ramp
+    hunting = ramp.hunting
+    assert hunting[0]
+    last = int(np.argmin(hunting)) - 1
+    last_hunting, first_quiet = ramp.parameters[last], ramp.parameters[last + 1]
+    assert first_quiet == pytest.approx(last_hunting - RAMP_STEP)
+    assert first_quiet <= elastic_result.nonlinear_critical_speed <= last_hunting
+
+
+def test_ramp_down_settles_on_the_stable_cycles(elastic_result, elastic_ramp):
+    """Above the fold the ramp's amplitude is the continuation's stable cycle at that speed."""
+    branch = elastic_result.branch
+    fold_speed, fold_amplitude = min(elastic_result.folds)
+    outer = [o for o in branch.orbits if o.amplitude > fold_amplitude and o.stable]
+    speeds, amplitudes = np.array([o.parameter for o in outer]), np.array([o.amplitude for o in outer])
+    for speed in (27.5, 28.0):
+        assert speeds.min() < speed < speeds.max()
+        ramp_amplitude = elastic_ramp.amplitudes[np.argmin(np.abs(elastic_ramp.parameters - speed))]
+        # linear interpolation between orbits ~0.3 mm apart on a gently curved branch, and the
+        # ramp's 3 s settling: 0.5 % of the amplitude
+        assert ramp_amplitude == pytest.approx(np.interp(speed, speeds, amplitudes), rel=5e-3)
+
+
+def test_an_incomplete_branch_reports_an_upper_bound(tmp_path):
+    from railstab.report.bifurcation_outputs import write_bifurcation_section
+
+    result = bifurcation_diagram(FlangedWheelset(), BifurcationSettings(speed_min=45.0, speed_max=85.0,
+                                                                         max_orbits=20), methods=("continuation",))
+    assert result.branch.status == "max_points" and not result.branch_complete
+    assert result.critical_speed_is_upper_bound
+    assert "branch incomplete" in result.upper_bound_reason and "max_points" in result.upper_bound_reason
+    # the default branch's fold (57.95 m/s) is beyond the 20 orbits: the bound is above it
+    assert result.nonlinear_critical_speed > 58.0
+    text = result.critical_speed_text()
+    assert text.startswith(f"≤ {result.nonlinear_critical_speed:.2f} m/s") and "max_points" in text
+    assert result.critical_speed_text(short=True).endswith("(branch incomplete)")
+    summary = json.loads(json.dumps(result.to_dict()))
+    assert summary["nonlinear_critical_speed_is_upper_bound"] is True
+    assert summary["nonlinear_critical_speed_note"] == result.upper_bound_reason
+    _, section = write_bifurcation_section(result, tmp_path, figures=False)
+    assert section["summary"]["nonlinear_critical_speed_is_upper_bound"] is True
+
+
+def test_figure_label_says_upper_bound():
+    from railstab.report.bifurcation_plots import bifurcation_figure
+
+    result = bifurcation_diagram(FlangedWheelset(), BifurcationSettings(speed_min=45.0, speed_max=85.0,
+                                                                         max_orbits=12), methods=("continuation",))
+    fig = bifurcation_figure(result)
+    labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert any(label.startswith("nonlinear critical speed ≤") and "branch incomplete" in label for label in labels)
+
+
+def test_complete_branch_is_not_a_bound(elastic_result):
+    assert elastic_result.critical_speed_text() == f"{elastic_result.nonlinear_critical_speed:.2f} m/s"
+    assert elastic_result.to_dict()["nonlinear_critical_speed_note"] == ""
+
+
+def test_cli_prints_the_upper_bound(tmp_path, capsys):
+    from railstab.cli import main
+
+    code = main(["bifurcation", "--speeds", "45:85:1", "--method", "continuation", "--set",
+                 "bifurcation.max_orbits=12", "--out", str(tmp_path), "--quiet"])
+    out = capsys.readouterr().out
+    assert code == 0
+    line = next(line for line in out.splitlines() if line.startswith("nonlinear critical speed"))
+    assert "≤" in line
+    assert "upper bound only (branch incomplete: max_points)" in out
+    results = json.loads((tmp_path / "results.json").read_text())
+    assert results["bifurcation"]["summary"]["nonlinear_critical_speed_is_upper_bound"] is True
