@@ -20,6 +20,18 @@ come from the rigid contact table of :mod:`railstab.profiles.geometry`.
 
 The model's other inputs (masses, inertias, suspension, penalty and friction,
 speed, time step) are the dynamics' own (``WheelsetParams``, ``NonlinearParams``).
+
+Contact parameters on real profiles: a single contact point per piece is a good
+model while the penetration N/eps_N is small against the clearances of the
+untouched stretches.  With the WS presets' eps_N = 1e8 N/m (0.45 mm) the S1002
+tread on 60E1 1:40 is nearly conformal over ~5 mm and the point of deepest
+penetration moves by millimetres within a step near a jump, so the load changes
+abruptly; without contact damping (the presets have c_N = 0) the wheels' bounce
+and roll vibrations build up until a wheel lifts off (loss of contact at 0.4-1 s).
+eps_N ~ 1e9 N/m (the linearised Hertz stiffness dN/d(delta) = 1.5 N/delta at 45 kN:
+delta ~ 60 um for E = 210 GPa, r0 = 0.46 m and the 300 mm rail crown) and
+c_N = :func:`bounce_damping` (damping ratio 0.2) run through the jumps
+(tests/profiles/test_profiled_dynamics.py).
 """
 
 from __future__ import annotations
