@@ -11,7 +11,8 @@ acceptance tests care about.  Two independent methods find it:
     the amplitude; the amplitude collapses to zero just below the fold;
 (b) path following: periodic orbits by single shooting (Newton on
     phi_T(x0) - x0 = 0 with the phase condition x0[phase_index] = 0), continued
-    in the speed by pseudo-arclength from the Hopf point, stability from the
+    in the speed by pseudo-arclength from the Hopf point (natural continuation in
+    the amplitude where the arclength step fails), stability from the
     Floquet multipliers (eigenvalues of the monodromy matrix); the fold is the
     turning point of the branch in V.
 

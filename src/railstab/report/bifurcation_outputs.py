@@ -14,8 +14,10 @@ METHOD_TEXT = (
     "rolling-radius difference at the flange root and saturating creep (railstab.dynamics.carter_nonlinear). "
     "The Hopf point of the rest state comes from the eigenvalues of the numerically linearised model; the "
     "branch of hunting cycles is followed from it by single shooting (fixed-step RK4 flow, phase condition "
-    "y'(0) = 0) and pseudo-arclength continuation in the speed, with stability from the Floquet multipliers "
-    "and each fold refined as the extremum of V(amplitude). The ramp-down (lowering the speed step by step "
+    "y'(0) = 0) and pseudo-arclength continuation in the speed (falling back to steps in the amplitude, V "
+    "unknown, where the arclength corrector fails, e.g. at a steep flange onset of real profiles), with "
+    "stability from the Floquet multipliers and each fold refined as the extremum of V(amplitude). A branch "
+    "that stops early gives only an upper bound of the nonlinear critical speed (flagged in the summary). The ramp-down (lowering the speed step by step "
     "from large-amplitude hunting) is the independent check: the hunting vanishes at the fold."
 )
 REFERENCES = [
