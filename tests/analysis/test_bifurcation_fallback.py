@@ -8,17 +8,110 @@ speed) is checked against the ramp-down, an independent method (time integration
 """
 
 import json
+import math
 
 import numpy as np
 import pytest
+from numba import njit
 
-from railstab.analysis.bifurcation import ramp_down
+from railstab.analysis import bifurcation
+from railstab.analysis.bifurcation import continue_from_hopf, hopf_point, ramp_down
 from railstab.analysis.nonlinear_critical_speed import BifurcationSettings, bifurcation_diagram
 from railstab.dynamics.carter_nonlinear import FlangedWheelset, FlangedWheelsetSystem
 
 MM = 1e-3
 LOAD = 45371.25  # [N] per wheel, Table 1 (as tests/profiles/test_elastic_geometry.py)
 RAMP_STEP = 0.5  # [m/s] speed step of the ramp-down near the fold
+
+
+# ------------------------------------------------ closed form: quintic Stuart-Landau
+# r' = r (p - 1 + r^2 - r^4 + d clip((r - r_a) / w, 0, 1)), theta' = 1: periodic orbits
+# p(r) = 1 - r^2 + r^4 - d clip((r - r_a) / w, 0, 1), period 2 pi; with d = 0 the fold is
+# at r^2 = 1/2, p = 3/4 (tests/analysis/test_bifurcation.py), with the ramp at p = 3/4 - d.
+
+
+@njit(cache=True)
+def _rhs(x, p, ramp_start, ramp_width, ramp_drop):
+    r2 = x[0] * x[0] + x[1] * x[1]
+    ramp = 0.0
+    if ramp_drop != 0.0:
+        ramp = ramp_drop * min(max((math.sqrt(r2) - ramp_start) / ramp_width, 0.0), 1.0)
+    growth = (p - 1.0) + r2 - r2 * r2 + ramp
+    out = np.empty(2)
+    out[0] = growth * x[0] - x[1]
+    out[1] = x[0] + growth * x[1]
+    return out
+
+
+@njit(cache=True)
+def _flow(x0, p, duration, steps, ramp_start, ramp_width, ramp_drop):
+    x = x0.copy()
+    dt = duration / steps
+    for _ in range(steps):
+        k1 = _rhs(x, p, ramp_start, ramp_width, ramp_drop)
+        k2 = _rhs(x + 0.5 * dt * k1, p, ramp_start, ramp_width, ramp_drop)
+        k3 = _rhs(x + 0.5 * dt * k2, p, ramp_start, ramp_width, ramp_drop)
+        k4 = _rhs(x + dt * k3, p, ramp_start, ramp_width, ramp_drop)
+        x = x + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return x
+
+
+class StuartLandau:
+    n_states, amplitude_index, phase_index = 2, 0, 1
+    dt = 2e-3
+
+    def __init__(self, ramp_start=0.6, ramp_width=0.01, ramp_drop=0.0):
+        self.ramp = (ramp_start, ramp_width, ramp_drop)
+
+    def closed_form(self, r):
+        start, width, drop = self.ramp
+        return 1.0 - r**2 + r**4 - drop * min(max((r - start) / width, 0.0), 1.0)
+
+    def rhs(self, x, p):
+        return _rhs(np.asarray(x, dtype=float), p, *self.ramp)
+
+    def flow(self, x0, p, duration):
+        return _flow(np.asarray(x0, dtype=float), p, duration, max(int(np.ceil(duration / self.dt)), 1), *self.ramp)
+
+
+def _continue(system, lowest=0.3):
+    hopf = hopf_point(system, 0.2, 2.0)
+    return continue_from_hopf(system, hopf, amplitude_start=0.02, amplitude_max=1.1,
+                              parameter_range=(lowest, 2.0), step=1.0, max_points=300)
+
+
+def test_amplitude_steps_follow_the_closed_form_through_the_fold(monkeypatch):
+    """With the arclength disabled (its floor above the step, no switching back) every step is a
+    fallback step in the amplitude; the branch is the closed form and the fold in V (regular
+    in A) is found."""
+    monkeypatch.setattr(bifurcation, "ARCLENGTH_STEP_FLOOR", 10.0)
+    monkeypatch.setattr(bifurcation, "QUICK_CONVERGENCE", 0)
+    system = StuartLandau()
+    branch = _continue(system)
+    assert branch.status == "amplitude_max"
+    assert set(branch.step_kinds[1:]) == {"amplitude"}
+    for orbit in branch.orbits:
+        # RK4 at dt = 2e-3 over one period ~1e-10, Newton's tolerance: as test_bifurcation.py
+        assert orbit.parameter == pytest.approx(system.closed_form(orbit.amplitude), abs=1e-7)
+        assert orbit.period == pytest.approx(2 * math.pi, rel=1e-7)
+    (fold_parameter, fold_amplitude), = branch.folds()
+    assert fold_parameter == pytest.approx(0.75, abs=1e-8)
+    assert fold_amplitude == pytest.approx(math.sqrt(0.5), abs=1e-4)
+
+
+def test_no_false_fold_across_a_sharp_bend():
+    """A drop of 0.5 in p over 0.01 in r (slope 50, the flange-onset steepness of the elastic
+    table) in front of the fold (now at p = 0.25).  The unstable cycles on the ramp have
+    Floquet multipliers ~exp(2 pi r 50) ~ e^190: no shooting resolves them.  Before
+    MAX_CORRECTION the arclength corrector jumped across the ramp and the fold, to the outer
+    branch, and a false fold (0.327) was reported on a 'complete' branch; now the branch stops
+    at the ramp and says so."""
+    system = StuartLandau(ramp_drop=0.5)
+    branch = _continue(system, lowest=0.05)
+    for orbit in branch.orbits:
+        assert orbit.parameter == pytest.approx(system.closed_form(orbit.amplitude), abs=1e-7)
+    assert branch.status == "continuation step failed"
+    assert branch.amplitudes.max() < 0.6 + 0.01 and branch.folds() == []
 
 
 @pytest.fixture(scope="module")

@@ -294,6 +294,11 @@ only linearly (contraction ~0.3-0.5 per iteration seen at the S1002/60E1 flange 
 QUICK_CONVERGENCE = 5
 """An amplitude step that converged in at most this many Newton iterations marks a smooth
 stretch of the branch: the next step tries the pseudo-arclength again."""
+MAX_CORRECTION = 1.0
+"""Largest distance of an arclength corrector from its predictor, in step lengths h: beyond
+it Newton has left the local branch (on a sharp bend the hyperplane t . (u - u_pred) = 0 can
+meet a distant part of the branch) and the step is refused (then halved).  Smooth branches
+correct by a small fraction of h (Carter's flanged wheelset at most 0.54, Stuart-Landau 0.11)."""
 
 
 class _Shooting:
@@ -327,14 +332,15 @@ class _Shooting:
         return u_new is not None and _is_cycle(self.system, u_new, self.scales, self.amplitude_start)
 
     def arclength_step(self, u, tangent, h, h_min):
-        """Pseudo-arclength predictor-corrector from u, halving h down to ``h_min``.
+        """Pseudo-arclength predictor-corrector from u, halving h down to ``h_min``; a
+        corrector farther than ``MAX_CORRECTION * h`` from the predictor is refused.
 
         Returns (u_new, h, Newton iterations), u_new None when every step failed.
         """
         while h > h_min:
             predictor = u + h * tangent
             u_new, iterations = _newton(self.residual, predictor, constraint=(tangent, tangent @ predictor))
-            if self._accept(u_new):
+            if self._accept(u_new) and np.linalg.norm(u_new - predictor) <= MAX_CORRECTION * h:
                 return u_new, h, iterations
             h *= 0.5
         return None, h, 0
@@ -442,7 +448,8 @@ def continue_from_hopf(system: ShootingSystem, hopf: HopfPoint, amplitude_start:
             kind, tangent = "amplitude", (u_new - u) / np.linalg.norm(u_new - u)
             if iterations <= QUICK_CONVERGENCE:  # smooth again: back to arclength
                 mode, h = "arclength", max(float(np.linalg.norm(u_new - u)), 2 * ARCLENGTH_STEP_FLOOR * step)
-            da = math.copysign(min(abs(da) * (1.5 if iterations <= 2 * QUICK_CONVERGENCE else 1.0), step), da)
+            grow = iterations <= AMPLITUDE_NEWTON_ITERATIONS // 3  # not the slow, linear convergence
+            da = math.copysign(min(abs(da) * (1.5 if grow else 1.0), step), da)
         kinds.append(kind)
         u = u_new
         orbit = _orbit(system, *_unpack(system, u, scales))
