@@ -167,8 +167,14 @@ def test_left_right_mirror_symmetry_of_the_statics(ws02, track40):
         assert np.count_nonzero(forces_plus) >= 2
 
 
+#: Time step of the runs [s]: the bounce mode on eps_N = 1e10 N/m, omega = sqrt(2 eps_N / m)
+#: = 4000 rad/s, is integrated at omega h = 0.4 (the WS presets' 2.5e-4 s is for 1e8 N/m).
+TIME_STEP = 1e-4
+
+
 def _run(wheelset, nonlinear, track, table, lateral, speed, duration, penalty=1e9):
     run = nonlinear.replace(speed=speed, duration=duration, initial_lateral_offset=lateral, normal_penalty=penalty,
+                            time_step=TIME_STEP, output_step=1e-3,
                             normal_damping=bounce_damping(wheelset, penalty),
                             stop_on=("loss_of_contact", "derailment"))
     system = profiled_model(wheelset, run, track, table=table)
