@@ -102,10 +102,11 @@ def test_amplitude_steps_follow_the_closed_form_through_the_fold(monkeypatch):
 def test_no_false_fold_across_a_sharp_bend():
     """A drop of 0.5 in p over 0.01 in r (slope 50, the flange-onset steepness of the elastic
     table) in front of the fold (now at p = 0.25).  The unstable cycles on the ramp have
-    Floquet multipliers ~exp(2 pi r 50) ~ e^190: no shooting resolves them.  Before
-    MAX_CORRECTION the arclength corrector jumped across the ramp and the fold, to the outer
-    branch, and a false fold (0.327) was reported on a 'complete' branch; now the branch stops
-    at the ramp and says so."""
+    Floquet multipliers ~exp(2 pi r 50) ~ e^190: no shooting resolves them.  Without
+    MAX_CORRECTION the arclength corrector jumped across the ramp and the fold to the outer
+    branch and a false fold (0.327) was reported on a 'complete' branch, and the fallback in
+    the speed jumped from r = 0.6 to the outer cycle r = 1.10 at the same p; now the branch
+    stops at the ramp and says so."""
     system = StuartLandau(ramp_drop=0.5)
     branch = _continue(system, lowest=0.05)
     for orbit in branch.orbits:

@@ -283,10 +283,12 @@ def refine_fold(system: ShootingSystem, orbits: list, index: int, fun_at_amplitu
 ARCLENGTH_STEP_FLOOR = 1e-2
 """Smallest pseudo-arclength step, as a fraction of the initial ``step``, before the
 continuation falls back to steps in the amplitude."""
-AMPLITUDE_STEP_FIRST = 0.05
-"""First amplitude step of the fallback, in scaled units (1 unit = 1 % of ``amplitude_max``)."""
-AMPLITUDE_STEP_MIN = 1e-3
-"""Smallest amplitude step of the fallback, scaled (1e-5 of ``amplitude_max``): below it the step fails."""
+NATURAL_STEP_FIRST = 0.05
+"""First step of a fallback in the amplitude or the speed, in scaled units (1 unit = 1 % of
+``amplitude_max`` or of the Hopf speed)."""
+NATURAL_STEP_MIN = 1e-3
+"""Smallest fallback step, scaled (1e-5 of ``amplitude_max`` or of the Hopf speed): below it
+the step fails."""
 AMPLITUDE_NEWTON_ITERATIONS = 30
 """Newton iterations allowed at fixed amplitude (fallback steps and fold refinement): where
 Delta r(y) is tabulated and steep the finite-difference Jacobian is poor and Newton converges
@@ -350,22 +352,33 @@ class _Shooting:
         return _newton(self.residual, guess, constraint=(self.amp_row, amplitude_scaled),
                        max_iter=AMPLITUDE_NEWTON_ITERATIONS)
 
-    def amplitude_step(self, u, direction, da):
-        """Natural continuation with the amplitude as the parameter, from u by ``da``
-        (scaled, signed), halving |da| down to :data:`AMPLITUDE_STEP_MIN`.
+    def natural_step(self, u, direction, index, delta):
+        """Natural continuation from u with the scaled unknown ``index`` (the amplitude or
+        the speed) as the parameter, moved by ``delta`` (scaled, signed) and held there;
+        |delta| is halved down to :data:`NATURAL_STEP_MIN`.
 
-        The predictor moves along ``direction`` (the last tangent or secant) to the
-        new amplitude.  Returns (u_new, da, Newton iterations), u_new None on failure.
+        The predictor moves along ``direction`` (the last tangent or secant) to the new
+        value.  Returns (u_new, delta, Newton iterations), u_new None on failure.
         """
-        slope = direction[self.amp_index]
-        while abs(da) >= AMPLITUDE_STEP_MIN:
-            predictor = u + (da / slope) * direction if abs(slope) > 1e-3 else u.copy()
-            predictor[self.amp_index] = u[self.amp_index] + da
-            u_new, iterations = self.solve_at_amplitude(predictor, predictor[self.amp_index])
-            if self._accept(u_new):
-                return u_new, da, iterations
-            da *= 0.5
-        return None, da, 0
+        slope = direction[index]
+        row = np.zeros(u.size)
+        row[index] = 1.0
+        while abs(delta) >= NATURAL_STEP_MIN:
+            predictor = u + (delta / slope) * direction if abs(slope) > 1e-3 else u.copy()
+            predictor[index] = u[index] + delta
+            u_new, iterations = _newton(self.residual, predictor, constraint=(row, predictor[index]),
+                                        max_iter=AMPLITUDE_NEWTON_ITERATIONS)
+            if self._accept(u_new) and (np.linalg.norm(u_new - predictor)
+                                        <= MAX_CORRECTION * np.linalg.norm(predictor - u)):
+                return u_new, delta, iterations
+            delta *= 0.5
+        return None, delta, 0
+
+
+STEP_KINDS = ("arclength", "amplitude", "speed")
+NATURAL_SLOPE_MIN = 1e-2
+"""A natural step in the amplitude (speed) is tried only where the unit tangent's amplitude
+(speed) component exceeds this: near a turning point in that variable it cannot pass."""
 
 
 def continue_from_hopf(system: ShootingSystem, hopf: HopfPoint, amplitude_start: float,
@@ -398,15 +411,17 @@ def continue_from_hopf(system: ShootingSystem, hopf: HopfPoint, amplitude_start:
     branch (null vector of the shooting Jacobian), predictor u + h t, Newton on the
     shooting equations with t . (u - u_pred) = 0.  Where the branch bends sharply (a
     tabulated, steep Delta r(y) such as the S1002/60E1 flange onset) the corrector can
-    fail for every h down to ``ARCLENGTH_STEP_FLOOR * step``; the step then falls back
-    to natural continuation in the amplitude A (A the parameter, V an unknown: the
-    constraint row of :func:`refine_fold`), which is regular wherever the branch is not
-    turning in A, in adaptive steps (first :data:`AMPLITUDE_STEP_FIRST`, at least
-    :data:`AMPLITUDE_STEP_MIN`, at most ``step``, scaled).  After an amplitude step
-    that converged quickly the arclength step is tried again and taken over if it
-    works.  ``Branch.step_kinds`` records the kind of each step; folds (turning points
-    in V) found on either kind are refined by :func:`refine_fold`.  The branch ends
-    with status ``"continuation step failed"`` only when both kinds fail.
+    fail (or jump: see :data:`MAX_CORRECTION`) for every h down to
+    ``ARCLENGTH_STEP_FLOOR * step``; the step then falls back to natural continuation in
+    the amplitude A (A the parameter, V an unknown: the constraint row of
+    :func:`refine_fold`), which is regular wherever the branch is not turning in A, and
+    if that fails too, in the speed V (regular where the branch is steep in V(A)); each
+    in adaptive steps (first :data:`NATURAL_STEP_FIRST`, at least
+    :data:`NATURAL_STEP_MIN`, at most ``step``, scaled).  A natural step that converged
+    quickly (:data:`QUICK_CONVERGENCE`) hands back to the arclength, tried first on the
+    next step.  ``Branch.step_kinds`` records the kind of each step; folds (turning
+    points in V) found on any kind are refined by :func:`refine_fold`.  The branch ends
+    with status ``"continuation step failed"`` only when all three kinds fail.
     """
     v = hopf.eigenvector
     v = v / v[system.amplitude_index]  # y-component real = 1
@@ -430,26 +445,36 @@ def continue_from_hopf(system: ShootingSystem, hopf: HopfPoint, amplitude_start:
     status = "max_points"
     bar = tqdm(total=max_points, desc="continuation", disable=not progress or tqdm is None,
                leave=False) if tqdm else None
-    h, da, mode = step, AMPLITUDE_STEP_FIRST, "arclength"
+    h, mode = step, "arclength"
+    deltas = {"amplitude": NATURAL_STEP_FIRST, "speed": NATURAL_STEP_FIRST}
+    natural_index = {"amplitude": shooting.amp_index, "speed": scales.size - 1}
     while len(orbits) < max_points:
         u_new = None
-        if mode == "arclength":
-            tangent = shooting.tangent(u, tangent)
-            u_new, h, iterations = shooting.arclength_step(u, tangent, h, ARCLENGTH_STEP_FLOOR * step)
+        for kind in [mode] + [k for k in STEP_KINDS if k != mode]:
+            if kind == "arclength":
+                tangent = shooting.tangent(u, tangent)
+                u_new, h, iterations = shooting.arclength_step(u, tangent, h, ARCLENGTH_STEP_FLOOR * step)
+                if u_new is not None:
+                    h = min(h * (1.5 if iterations <= 3 else 1.0), 4 * step)
+            elif abs(tangent[natural_index[kind]]) > NATURAL_SLOPE_MIN:
+                index = natural_index[kind]
+                delta = math.copysign(abs(deltas[kind]), tangent[index])
+                u_new, delta, iterations = shooting.natural_step(u, tangent, index, delta)
+                if u_new is not None:
+                    grow = iterations <= AMPLITUDE_NEWTON_ITERATIONS // 3  # not the slow, linear convergence
+                    deltas[kind] = min(abs(delta) * (1.5 if grow else 1.0), step)
             if u_new is not None:
-                kind, h = "arclength", min(h * (1.5 if iterations <= 3 else 1.0), 4 * step)
-            else:
-                mode, da = "amplitude", math.copysign(abs(da), tangent[shooting.amp_index])
-        if u_new is None:
-            u_new, da, iterations = shooting.amplitude_step(u, tangent, da)
-            if u_new is None:
-                status = "continuation step failed"
                 break
-            kind, tangent = "amplitude", (u_new - u) / np.linalg.norm(u_new - u)
+        if u_new is None:
+            status = "continuation step failed"
+            break
+        if kind == "arclength":
+            mode = kind
+        else:
+            tangent = (u_new - u) / np.linalg.norm(u_new - u)
+            mode = kind
             if iterations <= QUICK_CONVERGENCE:  # smooth again: back to arclength
                 mode, h = "arclength", max(float(np.linalg.norm(u_new - u)), 2 * ARCLENGTH_STEP_FLOOR * step)
-            grow = iterations <= AMPLITUDE_NEWTON_ITERATIONS // 3  # not the slow, linear convergence
-            da = math.copysign(min(abs(da) * (1.5 if grow else 1.0), step), da)
         kinds.append(kind)
         u = u_new
         orbit = _orbit(system, *_unpack(system, u, scales))
