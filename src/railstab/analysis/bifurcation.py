@@ -440,8 +440,99 @@ def continue_from_hopf(system: ShootingSystem, hopf: HopfPoint, amplitude_start:
     u, _ = _newton(shooting.residual, u0, constraint=(shooting.amp_row, u0 @ shooting.amp_row))
     if u is None:
         return Branch([], hopf, "no orbit near the Hopf point")
+    # grow the amplitude first
+    return _follow(shooting, u, shooting.amp_row, hopf, amplitude_max, parameter_range, step, max_points, progress)
+
+
+def continue_from_orbit(system: ShootingSystem, state: np.ndarray, parameter: float, amplitude_max: float,
+                        parameter_range: tuple[float, float], direction: float = -1.0, step: float = 1.0,
+                        max_points: int = 200, settle: float = 0.0, progress: bool = False) -> Branch:
+    """Continuation of the periodic orbits through the cycle a trajectory from ``state`` settles on.
+
+    For a branch that cannot be reached from the Hopf point (the continuation from it
+    stopped early), started e.g. from the state of a ramp-down that still hunts.
+
+    Parameters
+    ----------
+    system : ShootingSystem
+    state : ndarray
+        A state on (or attracted to) a stable cycle at ``parameter``.
+    parameter : float
+        The parameter (speed [m/s]) of that cycle.
+    amplitude_max : float
+        Stop beyond this amplitude; sets the scales as in :func:`continue_from_hopf`.
+    parameter_range : (float, float)
+        Stop when the parameter leaves it.
+    direction : float
+        Follow the branch first towards lower (< 0) or higher (> 0) parameters.
+    step, max_points, progress
+        As in :func:`continue_from_hopf`.
+    settle : float
+        Integrate this long [s] before reading the cycle off the trajectory.
+
+    Notes
+    -----
+    The trajectory is integrated over three periods' worth of samples: the period is
+    the time between the last two maxima of |y| of one sign, the orbit's initial state
+    the sample at the last maximum with the phase state set to zero; the state scales
+    are each state's largest |x_k| relative to |y| over that stretch.  A Newton solve at
+    fixed parameter gives the orbit; then the steps of :func:`continue_from_hopf`.
+    The returned branch has ``hopf`` None and status ``"no periodic orbit found"`` when
+    no cycle is found.
+    """
+    x = np.asarray(state, dtype=float)
+    if settle > 0:
+        x = system.flow(x, parameter, settle)
+    guess = _cycle_from_trajectory(system, x, parameter)
+    if guess is None:
+        return Branch([], None, "no periodic orbit found")
+    x0, period, ratios = guess
+    amplitude = abs(x0[system.amplitude_index])
+    amplitude_scale = 0.01 * amplitude_max
+    scales = np.delete(amplitude_scale * np.maximum(ratios, 1e-3), system.phase_index)
+    scales = np.concatenate([scales, [0.01 * period, 0.01 * parameter]])
+    shooting = _Shooting(system, scales, 0.1 * amplitude)
+    u0 = _pack(system, x0, period, parameter, scales)
+    row = np.zeros(scales.size)
+    row[-1] = 1.0
+    u, _ = _newton(shooting.residual, u0, constraint=(row, u0[-1]), max_iter=AMPLITUDE_NEWTON_ITERATIONS)
+    if u is None or not shooting._accept(u):
+        return Branch([], None, "no periodic orbit found")
+    return _follow(shooting, u, math.copysign(1.0, direction) * row, None, amplitude_max, parameter_range, step,
+                   max_points, progress)
+
+
+def _cycle_from_trajectory(system, x, parameter, periods: int = 3):
+    """(x0 at a maximum of |y| with the phase state 0, period, |x_k| ranges / |y| range) of the
+    cycle a trajectory from x is on, or None if it shows no repeated maximum."""
+    probe = 1.0  # [s], doubled until the trajectory crosses y = 0 five times
+    while True:
+        t, states = system.simulate(x, parameter, probe)
+        crossings = np.flatnonzero(np.diff(np.sign(states[:, system.amplitude_index])) != 0)
+        if crossings.size >= 5:
+            break
+        if probe > 60.0:
+            return None
+        probe *= 2
+    duration = periods * 2 * (t[crossings[-1]] - t[crossings[0]]) / (crossings.size - 1)
+    t, states = system.simulate(states[-1], parameter, duration)
+    y = states[:, system.amplitude_index]
+    peaks = [i for i in range(1, len(y) - 1) if y[i] > 0 and y[i] >= y[i - 1] and y[i] > y[i + 1]]
+    if len(peaks) < 2:
+        return None
+    x0 = states[peaks[-1]].copy()
+    x0[system.phase_index] = 0.0
+    ranges = np.max(np.abs(states), axis=0)
+    return x0, float(t[peaks[-1]] - t[peaks[-2]]), ranges / ranges[system.amplitude_index]
+
+
+def _follow(shooting: _Shooting, u: np.ndarray, reference: np.ndarray, hopf, amplitude_max: float,
+            parameter_range, step: float, max_points: int, progress: bool) -> Branch:
+    """The continuation steps of :func:`continue_from_hopf` from the orbit u (scaled), first
+    along the tangent closest to ``reference``."""
+    system, scales = shooting.system, shooting.scales
     orbits, kinds = [_orbit(system, *_unpack(system, u, scales))], ["start"]
-    tangent = None
+    tangent = reference
     status = "max_points"
     bar = tqdm(total=max_points, desc="continuation", disable=not progress or tqdm is None,
                leave=False) if tqdm else None
@@ -516,6 +607,16 @@ class RampDown:
     decay: np.ndarray
     threshold: float
     sustained_ratio: float = 0.98
+    final_states: np.ndarray | None = None  # (n, n_states): the state at the end of each speed (NaN after a failure)
+
+    @property
+    def last_hunting_index(self) -> int | None:
+        """Index of the lowest speed still hunting above the first speed without hunting."""
+        hunting = self.hunting
+        for i in range(1, len(self.parameters)):
+            if hunting[i - 1] and not hunting[i]:
+                return i - 1
+        return None
 
     @property
     def hunting(self) -> np.ndarray:
@@ -525,11 +626,8 @@ class RampDown:
     @property
     def vanishing_parameter(self) -> float:
         """Midpoint between the last speed with hunting and the first without it."""
-        hunting = self.hunting
-        for i in range(1, len(self.parameters)):
-            if hunting[i - 1] and not hunting[i]:
-                return float(0.5 * (self.parameters[i - 1] + self.parameters[i]))
-        return math.nan
+        i = self.last_hunting_index
+        return math.nan if i is None else float(0.5 * (self.parameters[i] + self.parameters[i + 1]))
 
 
 def ramp_down(system: ShootingSystem, parameters, x_start: np.ndarray, settle: float,
@@ -543,7 +641,7 @@ def ramp_down(system: ShootingSystem, parameters, x_start: np.ndarray, settle: f
     """
     parameters = np.sort(np.asarray(parameters, dtype=float))[::-1]
     x = np.asarray(x_start, dtype=float).copy()
-    amplitudes, decay = [], []
+    amplitudes, decay, finals = [], [], []
     iterator = parameters
     if progress and tqdm is not None:
         iterator = tqdm(parameters, desc="ramp-down", leave=False)
@@ -558,6 +656,8 @@ def ramp_down(system: ShootingSystem, parameters, x_start: np.ndarray, settle: f
             break
         amplitudes.append(second)
         decay.append(second / first if first > 0 else 0.0)
+        finals.append(x.copy())
     missing = len(parameters) - len(amplitudes)
+    finals = np.array(finals + [np.full(system.n_states, math.nan)] * missing).reshape(len(parameters), -1)
     return RampDown(parameters, np.array(amplitudes + [math.nan] * missing),
-                    np.array(decay + [math.nan] * missing), float(threshold))
+                    np.array(decay + [math.nan] * missing), float(threshold), final_states=finals)

@@ -15,7 +15,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from railstab.analysis.bifurcation import Branch, HopfPoint, RampDown, continue_from_hopf, hopf_point, ramp_down
+from railstab.analysis.bifurcation import (
+    Branch,
+    HopfPoint,
+    RampDown,
+    continue_from_hopf,
+    continue_from_orbit,
+    hopf_point,
+    ramp_down,
+)
 from railstab.dynamics.carter_nonlinear import FLANGE_FIELDS, FlangedWheelset, FlangedWheelsetSystem
 from railstab.errors import RailstabInputError
 from railstab.params.fields import FieldSpec, resolve_name, validate_fields
@@ -93,10 +101,17 @@ class BifurcationResult:
     hopf: HopfPoint
     branch: Branch
     ramp: RampDown | None
+    ramp_branch: Branch | None = None  # through the ramp-down's last hunting cycle, when the Hopf branch is incomplete
 
     @property
     def folds(self) -> list:
+        """Folds (speed [m/s], amplitude [m]) of the branch from the Hopf point."""
         return self.branch.folds()
+
+    @property
+    def ramp_branch_folds(self) -> list:
+        """Folds of the branch through the ramp-down's last hunting cycle (if it was followed)."""
+        return self.ramp_branch.folds() if self.ramp_branch is not None else []
 
     @property
     def nonlinear_critical_speed(self) -> float:
@@ -107,7 +122,24 @@ class BifurcationResult:
         :attr:`upper_bound_reason`): a fold may lie beyond where it stopped.
         """
         candidates = [v for v, _ in self.folds] + list(self.branch.parameters) + [self.hopf.parameter]
+        if self.ramp_branch is not None:
+            candidates += [v for v, _ in self.ramp_branch_folds] + list(self.ramp_branch.parameters)
         return float(min(candidates))
+
+    @property
+    def ramp_bracket(self) -> tuple[float, float] | None:
+        """(first speed without hunting, last speed with hunting) of the ramp-down [m/s]."""
+        i = self.ramp.last_hunting_index if self.ramp is not None else None
+        return None if i is None else (float(self.ramp.parameters[i + 1]), float(self.ramp.parameters[i]))
+
+    @property
+    def fold_confirmed_by_ramp(self) -> bool:
+        """The critical speed is a fold of the branch through the ramp-down's last hunting
+        cycle and lies inside the ramp-down's bracket (two methods agree)."""
+        bracket = self.ramp_bracket
+        folds = [v for v, _ in self.ramp_branch_folds]
+        return bool(bracket and folds and min(folds) == self.nonlinear_critical_speed
+                    and bracket[0] <= min(folds) <= bracket[1])
 
     @property
     def branch_complete(self) -> bool:
@@ -118,9 +150,11 @@ class BifurcationResult:
     def critical_speed_is_upper_bound(self) -> bool:
         """:attr:`nonlinear_critical_speed` bounds the true one from above only.
 
-        True when the continuation stopped early (a fold may lie beyond the last orbit)
-        or when the branch left the speed range below ``speed_min`` (the fold lies
-        below the range).
+        True when the continuation from the Hopf point stopped early (a fold may lie
+        beyond the last orbit) unless the fold of the branch through the ramp-down's last
+        hunting cycle is the lowest speed and inside the ramp-down's bracket
+        (:attr:`fold_confirmed_by_ramp`), or when the branch left the speed range below
+        ``speed_min`` (the fold lies below the range).
         """
         return bool(self.upper_bound_reason)
 
@@ -128,11 +162,23 @@ class BifurcationResult:
     def upper_bound_reason(self) -> str:
         """Why :attr:`nonlinear_critical_speed` is only an upper bound ('' when it is not)."""
         status = self.branch.status
-        if not self.branch_complete:
+        if not self.branch_complete and not self.fold_confirmed_by_ramp:
             return f"branch incomplete: {status}"
         p = self.branch.parameters
         if status == "left the speed range" and p[-1] < self.settings.speed_min:
             return f"branch left the speed range below speed_min = {self.settings.speed_min:g} m/s"
+        return ""
+
+    @property
+    def critical_speed_note(self) -> str:
+        """Why the speed is a bound, how it was confirmed, or '' (a complete Hopf branch)."""
+        if self.critical_speed_is_upper_bound:
+            return self.upper_bound_reason
+        if not self.branch_complete:
+            low, high = self.ramp_bracket
+            return (f"branch from the Hopf point incomplete ({self.branch.status}); the speed is the fold of "
+                    f"the branch through the ramp-down's last hunting cycle, inside the ramp-down bracket "
+                    f"{low:g}-{high:g} m/s")
         return ""
 
     def critical_speed_text(self, digits: int = 2, short: bool = False) -> str:
@@ -156,8 +202,9 @@ class BifurcationResult:
         p = self.branch.parameters
         return "subcritical" if len(p) > 1 and p[1] < self.hopf.parameter else "supercritical"
 
-    def branch_columns(self) -> dict:
-        b = self.branch
+    def branch_columns(self, branch: Branch | None = None) -> dict:
+        """Columns of a branch's orbits (default: the branch from the Hopf point)."""
+        b = self.branch if branch is None else branch
         return {"speed_m_s": b.parameters, "amplitude_m": b.amplitudes,
                 "period_s": np.array([o.period for o in b.orbits]),
                 "stable": b.stable.astype(float),
@@ -177,12 +224,16 @@ class BifurcationResult:
             "hopf_type": self.hopf_type,
             "folds": [{"speed_m_s": v, "amplitude_m": a} for v, a in self.folds],
             "nonlinear_critical_speed_is_upper_bound": self.critical_speed_is_upper_bound,
-            "nonlinear_critical_speed_note": self.upper_bound_reason,
+            "nonlinear_critical_speed_note": self.critical_speed_note,
             "continuation_status": self.branch.status,
             "branch_complete": self.branch_complete,
             "continuation_amplitude_steps": self.branch.step_kinds.count("amplitude"),
             "orbits": len(self.branch.orbits),
             "ramp_down_vanishing_speed_m_s": self.ramp.vanishing_parameter if self.ramp else None,
+            "ramp_down_bracket_m_s": list(self.ramp_bracket) if self.ramp_bracket else None,
+            "ramp_branch": None if self.ramp_branch is None else {
+                "folds": [{"speed_m_s": v, "amplitude_m": a} for v, a in self.ramp_branch_folds],
+                "continuation_status": self.ramp_branch.status, "orbits": len(self.ramp_branch.orbits)},
             "model": {
                 "creep_law": self.model.creep_law_name, "friction": self.model.friction,
                 "flange_clearance_m": self.model.flange_clearance,
@@ -213,7 +264,10 @@ def bifurcation_diagram(model: FlangedWheelset, settings: BifurcationSettings | 
     settings : BifurcationSettings
     methods : iterable of {"continuation", "ramp-down"}
         The continuation always runs (it defines the branch); ``"ramp-down"`` adds
-        the brute-force check.
+        the brute-force check, and when the branch from the Hopf point stops early, a
+        second branch followed from the ramp-down's last hunting cycle
+        (:func:`~railstab.analysis.bifurcation.continue_from_orbit`, first towards
+        lower speeds).
     progress : bool
         Progress bars on stderr.
     """
@@ -227,9 +281,15 @@ def bifurcation_diagram(model: FlangedWheelset, settings: BifurcationSettings | 
         system, hopf, amplitude_start=min(1e-4, settings.max_amplitude / 10),
         amplitude_max=settings.max_amplitude, parameter_range=(settings.speed_min, settings.speed_max),
         step=1.0, max_points=settings.max_orbits, progress=progress)
-    ramp = None
+    ramp = ramp_branch = None
     if "ramp-down" in methods:
         start = np.array([min(1.5 * model.flange_clearance, settings.max_amplitude), 0.0, 0.0, 0.0])
         ramp = ramp_down(system, settings.ramp_speeds, start, settings.settle_time, settings.measure_time,
                          settings.hunting_threshold, progress=progress)
-    return BifurcationResult(model, settings, hopf, branch, ramp)
+        last = ramp.last_hunting_index
+        if branch.status not in ("amplitude_max", "left the speed range") and last is not None:
+            ramp_branch = continue_from_orbit(
+                system, ramp.final_states[last], ramp.parameters[last], amplitude_max=settings.max_amplitude,
+                parameter_range=(settings.speed_min, settings.speed_max), direction=-1.0, step=1.0,
+                max_points=settings.max_orbits, progress=progress)
+    return BifurcationResult(model, settings, hopf, branch, ramp, ramp_branch)

@@ -62,10 +62,17 @@ def run_bifurcation(args) -> int:
     print(f"linear (Hopf) critical speed   {result.hopf.parameter:.3f} m/s ({result.hopf_type} Hopf)")
     for speed, amplitude in result.folds:
         print(f"fold of the hunting branch     {speed:.3f} m/s at amplitude {amplitude * 1e3:.2f} mm")
+    if result.ramp_branch is not None:
+        print(f"branch from the Hopf point incomplete ({result.branch.status}): followed the cycles from the "
+              f"ramp-down's last hunting cycle ({result.ramp_branch.status})")
+        for speed, amplitude in result.ramp_branch_folds:
+            print(f"fold of that branch            {speed:.3f} m/s at amplitude {amplitude * 1e3:.2f} mm")
     bound = "≤ " if result.critical_speed_is_upper_bound else "  "
     print(f"nonlinear critical speed     {bound}{vnl:.3f} m/s ({vnl * 3.6:.1f} km/h)")
     if result.critical_speed_is_upper_bound:
         print(f"  upper bound only ({result.upper_bound_reason}); the ramp-down is the independent check")
+    elif result.critical_speed_note:
+        print(f"  {result.critical_speed_note}")
     if result.ramp is not None:
         print(f"ramp-down: hunting vanishes at {result.ramp.vanishing_parameter:.2f} m/s "
               f"(step {settings.speed_step:g} m/s)")

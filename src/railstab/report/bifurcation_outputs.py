@@ -17,7 +17,9 @@ METHOD_TEXT = (
     "y'(0) = 0) and pseudo-arclength continuation in the speed (falling back to steps in the amplitude, V "
     "unknown, where the arclength corrector fails, e.g. at a steep flange onset of real profiles), with "
     "stability from the Floquet multipliers and each fold refined as the extremum of V(amplitude). A branch "
-    "that stops early gives only an upper bound of the nonlinear critical speed (flagged in the summary). The ramp-down (lowering the speed step by step "
+    "that stops early gives only an upper bound of the nonlinear critical speed (flagged in the summary); "
+    "then a second branch is followed from the ramp-down's last hunting cycle, and its fold, when inside the "
+    "ramp-down's bracket, is the nonlinear critical speed. The ramp-down (lowering the speed step by step "
     "from large-amplitude hunting) is the independent check: the hunting vanishes at the fold."
 )
 REFERENCES = [
@@ -38,6 +40,9 @@ def write_bifurcation_section(result, folder: Path, figures: bool = True) -> tup
     if result.ramp is not None:
         write_csv_atomic(folder / "ramp_down.csv", result.ramp_columns())
         files["csv"].append("ramp_down.csv")
+    if result.ramp_branch is not None:
+        write_csv_atomic(folder / "bifurcation_ramp_branch.csv", result.branch_columns(result.ramp_branch))
+        files["csv"].append("bifurcation_ramp_branch.csv")
     figure = {"csv": "bifurcation_branch.csv", "x": "speed_m_s", "y": ["amplitude_m"], "style": "points",
               "caption": "Hunting amplitude against speed: stable (solid) and unstable (dashed) cycles from "
                          "the continuation, the ramp-down (dots), the Hopf point and the folds."}

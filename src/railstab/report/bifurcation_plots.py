@@ -15,6 +15,11 @@ def bifurcation_figure(result):
     for flag, style, label in ((True, "-", "stable cycles"), (False, "--", "unstable cycles")):
         masked = np.where(stable == flag, amplitudes, np.nan)
         ax.plot(speeds, masked, style, color="C0", lw=1.6, label=label)
+    if result.ramp_branch is not None:
+        other = result.ramp_branch
+        for flag, style in ((True, "-"), (False, "--")):
+            ax.plot(other.parameters, np.where(other.stable == flag, other.amplitudes * 1e3, np.nan), style,
+                    color="C4", lw=1.4, label="cycles from the ramp-down's last hunting cycle" if flag else None)
     if result.ramp is not None:
         ramp = result.ramp
         ax.plot(ramp.parameters, ramp.amplitudes * 1e3, "o", ms=3.5, color="C1", label="ramp-down")
@@ -22,7 +27,7 @@ def bifurcation_figure(result):
             label="stable rest state")
     ax.plot([result.hopf.parameter, result.settings.speed_max], [0, 0], "--", color="k", lw=1.0)
     ax.plot(result.hopf.parameter, 0, "s", color="C3", label=f"Hopf {result.hopf.parameter:.2f} m/s")
-    for k, (speed, amplitude) in enumerate(result.folds):
+    for k, (speed, amplitude) in enumerate(result.folds + result.ramp_branch_folds):
         ax.plot(speed, amplitude * 1e3, "D", color="C2", label="fold" if k == 0 else None)
     ax.axvline(result.nonlinear_critical_speed, color="C2", ls=":", lw=1.0,
                label=f"nonlinear critical speed {result.critical_speed_text(short=True)}")
