@@ -172,9 +172,9 @@ def test_left_right_mirror_symmetry_of_the_statics(ws02, track40):
 TIME_STEP = 1e-4
 
 
-def _run(wheelset, nonlinear, track, table, lateral, speed, duration, penalty=1e9):
+def _run(wheelset, nonlinear, track, table, lateral, speed, duration, penalty=1e9, time_step=TIME_STEP):
     run = nonlinear.replace(speed=speed, duration=duration, initial_lateral_offset=lateral, normal_penalty=penalty,
-                            time_step=TIME_STEP, output_step=1e-3,
+                            time_step=time_step, output_step=1e-3,
                             normal_damping=bounce_damping(wheelset, penalty),
                             stop_on=("loss_of_contact", "derailment"))
     system = profiled_model(wheelset, run, track, table=table)
@@ -252,14 +252,16 @@ def test_wavelength_is_the_rigid_limit_one(ws02, track40):
     it, to 0.2 %) and is within 2 % of Klingel's kinematic wavelength of the rigid Delta r(y)
     (nonlinear oscillator y'' = -V^2 Delta r(y) / (2 e r0), exact quadrature; the 3D model
     itself lies 0.5 % below Klingel on the cone of the same equivalent conicity and 1.4 %
-    above it here, an offset not explained by the kinematics)."""
+    above it here, an offset not explained by the kinematics).  At dt = 5e-5 s: the
+    wavelength at dt = 1e-4 s is 0.5 % short for eps_N = 1e8 (8.762 m against 8.806 m at
+    5e-5 s; 1e10: 8.805, 8.813 m), a time-step error of the load transfers at the jumps."""
     from scipy.integrate import cumulative_trapezoid
 
     wheelset, nonlinear = ws02
     track, table = track40
     wavelengths = {}
     for penalty in (1e8, 1e10):
-        _, result = _run(wheelset, nonlinear, track, table, 3 * MM, 15.0, 3.0, penalty=penalty)
+        _, result = _run(wheelset, nonlinear, track, table, 3 * MM, 15.0, 3.0, penalty=penalty, time_step=5e-5)
         assert result.status.value == "completed"
         crossings = _zero_crossings(result.time, result.lateral)
         assert len(crossings) >= 9

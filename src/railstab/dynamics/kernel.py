@@ -6,8 +6,9 @@ translation, the symplectic rigid-body splitting of
 
     v   <- v + h/2 F_n / m,          pi <- pi + h/2 tau_n
     x   <- x + h v  (x_1 = V t prescribed),  Q <- free rotation of Q over h
-    contact at the new pose: local problem, normal penalty, tangential
-    predictor from the committed history + Coulomb return mapping  -> F, tau
+    contact at the new pose (velocities v + h/2 F_n / m, pi + h/2 tau_n):
+    local problem, normal penalty, tangential predictor from the committed
+    history + Coulomb return mapping  -> F, tau
     v   <- v + h/2 F / m,            pi <- pi + h/2 tau;  commit the history
 
 Why explicit: the tangential law is history dependent (stored gap, slip) and
@@ -15,14 +16,19 @@ non-smooth; an explicit step evaluates it once per step at the step end, so
 the return mapping is exact for the committed state and no consistent tangent
 of the contact law is needed.  The price is a stability limit
 h < 2/omega_max, omega_max the highest contact frequency (~2000 rad/s for
-epsilon_T = 1e9 N/m: the spin mode sqrt(2 eps_T r0^2/I_y)); the default
-h = 1e-4 s is 10 times below it, and convergence is checked by halving h.
-Measured order: the period converges at once; the envelope growth rate carries
-a first-order error -omega^2 h / 2 (omega the hunting frequency), the
-signature of the tangential-gap update of railstab.contact using the wheel's
-tangents at the step end (a half-step lead); -0.004 1/s at h = 1e-4 s and
-15 m/s.  Report dt-extrapolated growth rates
-(:func:`railstab.dynamics.studies.convergence_study`).
+epsilon_T = 1e9 N/m: the spin mode sqrt(2 eps_T r0^2/I_y)); the WS presets'
+h = 2.5e-4 s is 4 times below it, and convergence is checked by halving h.
+Measured order: second (velocity Verlet; the tangential gap of railstab.contact
+updated by the trapezoidal rule in time): successive differences of y(t) fall
+by 4.0 per halving towards the rate-form solution of
+:mod:`railstab.dynamics.ode_reference`, and the envelope growth rate is
+converged to 1e-5 1/s at 2.5e-4 s.  With the step-end tangents
+(``tangential_gap = "end_tangent"``) it carries the first-order error
+-omega^2 h / 2 (omega the hunting frequency; -0.004 1/s at h = 1e-4 s and
+15 m/s).  Velocity-dependent forces (damping, creep) see the step-end
+velocity predicted with the last forces, v_n+1/2 + h/2 F_n/m (second order;
+with the half-step velocity the ws-creep critical speed carried an O(h) error,
+80.40 / 80.27 / 80.20 m/s at h = 1e-4 / 5e-5 / 2.5e-5 s).
 The longitudinal motion is prescribed: x = x0 + V t, so the longitudinal
 component of the resultant force is taken by the constraint.
 
@@ -690,11 +696,17 @@ def run_steps(state, model, wheels, rails, rail_pos, rail_rot, guess, coords, op
     events = np.zeros(E.N_EVENTS)
     rows = 0
     speed = model[M_SPEED]
+    predicted = np.empty_like(state)
     for n in range(n_steps):
         _kick(state, model, force, torque, 0.5 * h)
         state[ST_VEL] = speed
         _drift(state, model, h)
-        total_wrench(state, model, wheels, rails, rail_pos, rail_rot, guess, coords, options, law,
+        # the forces at the new pose see the step-end velocities predicted with the
+        # last forces (v_n+1/2 + h/2 F_n / m): the velocity-dependent forces (damping,
+        # creep) then carry an O(h^2) error instead of the half-step lag's O(h)
+        predicted[:] = state
+        _kick(predicted, model, force, torque, 0.5 * h)
+        total_wrench(predicted, model, wheels, rails, rail_pos, rail_rot, guess, coords, options, law,
                      history, trial, pair_out, status, force, torque)
         _kick(state, model, force, torque, 0.5 * h)
         history[:, :] = trial

@@ -124,16 +124,18 @@ def linearised_critical_speed(wheelset, nonlinear, low: float, high: float, xtol
 
 
 def extrapolated_critical_speed(wheelset, nonlinear, low: float, high: float) -> dict:
-    """V_c at the model's dt and dt/2 and its Richardson extrapolation 2 V(dt/2) - V(dt) [m/s].
+    """V_c at the model's dt and dt/2 and its Richardson extrapolation (4 V(dt/2) - V(dt)) / 3 [m/s].
 
-    The integrator evaluates the velocity-dependent creep forces with the
-    half-step velocity, an O(dt) error in the damping (measured: V_c 80.40,
-    80.27, 80.20 m/s at dt = 1e-4, 5e-5, 2.5e-5 s for the ws-creep model).
+    The integrator is second order, also in the velocity-dependent creep forces
+    (they see the predicted step-end velocity, :func:`railstab.dynamics.kernel.run_steps`);
+    measured on the ws-creep model: V_c 80.1418, 80.1391, 80.1385 m/s at
+    dt = 2e-4, 1e-4, 5e-5 s (differences in ratio 3.9).  With the half-step
+    velocity it was 80.40, 80.27, 80.20 m/s at 1e-4, 5e-5, 2.5e-5 s (first order).
     """
     dt = nonlinear.time_step
     coarse = linearised_critical_speed(wheelset, nonlinear, low, high)
     fine = linearised_critical_speed(wheelset, nonlinear.replace(time_step=dt / 2, output_step=max(
         nonlinear.output_step, dt / 2)), low, high)
     return {"time_steps_s": [dt, dt / 2], "speeds_m_s": [coarse[0], fine[0]],
-            "frequencies_hz": [coarse[1], fine[1]], "speed_m_s": 2.0 * fine[0] - coarse[0],
-            "frequency_hz": 2.0 * fine[1] - coarse[1]}
+            "frequencies_hz": [coarse[1], fine[1]], "speed_m_s": (4.0 * fine[0] - coarse[0]) / 3.0,
+            "frequency_hz": (4.0 * fine[1] - coarse[1]) / 3.0}
