@@ -15,7 +15,7 @@ import pytest
 from numba import njit
 
 from railstab.analysis import bifurcation
-from railstab.analysis.bifurcation import continue_from_hopf, hopf_point, ramp_down
+from railstab.analysis.bifurcation import continue_from_hopf, continue_from_orbit, hopf_point, ramp_down
 from railstab.analysis.nonlinear_critical_speed import BifurcationSettings, bifurcation_diagram
 from railstab.dynamics.carter_nonlinear import FlangedWheelset, FlangedWheelsetSystem
 
@@ -73,6 +73,13 @@ class StuartLandau:
     def flow(self, x0, p, duration):
         return _flow(np.asarray(x0, dtype=float), p, duration, max(int(np.ceil(duration / self.dt)), 1), *self.ramp)
 
+    def simulate(self, x0, p, duration):
+        steps = max(int(np.ceil(duration / 0.01)), 1)
+        states = [np.asarray(x0, dtype=float)]
+        for _ in range(steps):
+            states.append(self.flow(states[-1], p, duration / steps))
+        return np.linspace(0, duration, steps + 1), np.array(states)
+
 
 def _continue(system, lowest=0.3):
     hopf = hopf_point(system, 0.2, 2.0)
@@ -97,6 +104,24 @@ def test_amplitude_steps_follow_the_closed_form_through_the_fold(monkeypatch):
     (fold_parameter, fold_amplitude), = branch.folds()
     assert fold_parameter == pytest.approx(0.75, abs=1e-8)
     assert fold_amplitude == pytest.approx(math.sqrt(0.5), abs=1e-4)
+
+
+def test_branch_from_a_stable_cycle_follows_the_closed_form():
+    """continue_from_orbit from a point near the outer stable cycle at p = 0.95 (r^2 =
+    (1 + sqrt(0.8))/2): down through the fold p = 3/4 and back up the unstable inner cycles."""
+    system = StuartLandau()
+    branch = continue_from_orbit(system, np.array([0.6, 0.7]), 0.95, amplitude_max=1.1,
+                                 parameter_range=(0.3, 0.97), direction=-1.0)
+    assert branch.hopf is None and branch.status == "left the speed range"
+    outer = math.sqrt((1 + math.sqrt(0.8)) / 2)
+    assert branch.orbits[0].amplitude == pytest.approx(outer, abs=1e-7) and branch.orbits[0].stable
+    assert branch.parameters[1] < 1.0  # first towards lower speeds
+    for orbit in branch.orbits:
+        assert orbit.parameter == pytest.approx(system.closed_form(orbit.amplitude), abs=1e-7)
+        assert orbit.period == pytest.approx(2 * math.pi, rel=1e-7)
+    (fold_parameter, fold_amplitude), = branch.folds()
+    assert fold_parameter == pytest.approx(0.75, abs=1e-8)
+    assert not branch.orbits[-1].stable and branch.orbits[-1].amplitude < math.sqrt(0.5)
 
 
 def test_no_false_fold_across_a_sharp_bend():
@@ -244,3 +269,69 @@ def test_cli_prints_the_upper_bound(tmp_path, capsys):
     assert "upper bound only (branch incomplete: max_points)" in out
     results = json.loads((tmp_path / "results.json").read_text())
     assert results["bifurcation"]["summary"]["nonlinear_critical_speed_is_upper_bound"] is True
+
+
+def test_branch_from_the_ramp_down_meets_the_hopf_branch_fold(elastic_result, elastic_ramp):
+    """The branch through the ramp-down's last hunting cycle (27.0 m/s) turns at the fold the
+    branch from the Hopf point found: two starts, one fold, to the shooting's precision."""
+    i = elastic_ramp.last_hunting_index
+    branch = continue_from_orbit(FlangedWheelsetSystem(elastic_result.model), elastic_ramp.final_states[i],
+                                 elastic_ramp.parameters[i], amplitude_max=8 * MM, parameter_range=(5.0, 100.0),
+                                 max_points=40)
+    fold = min(elastic_result.folds)
+    # both folds refined by refine_fold (Newton to 1e-10 relative, Brent in A to 1e-7 A)
+    assert min(branch.folds())[0] == pytest.approx(fold[0], abs=1e-6)
+    assert min(branch.folds())[1] == pytest.approx(fold[1], rel=1e-4)
+
+
+def test_incomplete_hopf_branch_is_completed_from_the_ramp_down(tmp_path):
+    """Carter's flanged wheelset with the Hopf branch cut at 20 orbits (before its lower fold):
+    the pipeline follows the cycles from the ramp-down's last hunting speed; their fold is the
+    complete branch's (57.95 m/s), inside the ramp-down's 1 m/s bracket, so it is no bound."""
+    from railstab.report.bifurcation_outputs import write_bifurcation_section
+
+    settings = BifurcationSettings(speed_min=45.0, speed_max=85.0, speed_step=1.0)
+    complete = bifurcation_diagram(FlangedWheelset(), settings, methods=("continuation",))
+    assert complete.branch_complete and complete.ramp_branch is None
+    cut = bifurcation_diagram(FlangedWheelset(), BifurcationSettings(speed_min=45.0, speed_max=85.0,
+                                                                      speed_step=1.0, max_orbits=20))
+    assert not cut.branch_complete and cut.ramp_branch is not None
+    low, high = cut.ramp_bracket
+    assert high - low == pytest.approx(1.0)
+    assert cut.nonlinear_critical_speed == pytest.approx(complete.nonlinear_critical_speed, abs=1e-6)
+    assert low <= cut.nonlinear_critical_speed <= high
+    assert cut.fold_confirmed_by_ramp and not cut.critical_speed_is_upper_bound
+    assert "ramp-down bracket" in cut.critical_speed_note
+    summary = cut.to_dict()
+    assert summary["ramp_branch"]["folds"] and summary["ramp_down_bracket_m_s"] == [low, high]
+    files, _ = write_bifurcation_section(cut, tmp_path, figures=False)
+    assert "bifurcation_ramp_branch.csv" in files["csv"]
+    assert (tmp_path / "bifurcation_ramp_branch.csv").read_text().startswith("speed_m_s,amplitude_m")
+
+
+@pytest.mark.slow
+def test_elastic_1_20_fold_from_the_ramp_down():
+    """S1002/60E1 at 1:20: the centre conicity of the elastic table is ~0.010, the Hopf point
+    ~462 m/s; the branch from it stalls at 6.0 mm, where the table's slope jumps from 7 to 12
+    at one 0.05 mm node, and is reported as an upper bound.  The branch through the
+    ramp-down's last hunting cycle finds the fold inside the ramp-down's 1 m/s bracket."""
+    from railstab.params import load_config
+    from railstab.profiles import WheelsetTrack, rail_60e1_profile, s1002_profile
+    from railstab.profiles.elastic import elastic_contact_table, elastic_flanged_wheelset
+
+    wheelset = load_config("table1").wheelset
+    track = WheelsetTrack(s1002_profile(), rail_60e1_profile(), nominal_radius=0.45, rail_inclination=1 / 20)
+    model = elastic_flanged_wheelset(wheelset, track, geometry=elastic_contact_table(track, LOAD))
+    system = FlangedWheelsetSystem(model)
+    hopf = hopf_point(system, 300.0, 600.0)
+    branch = continue_from_hopf(system, hopf, 1e-4, 0.03, (5.0, 600.0), step=1.0, max_points=150)
+    assert branch.status == "continuation step failed" and branch.amplitudes.max() < 6.3 * MM
+    speeds = np.r_[np.arange(200.0, 60.0, -10.0), np.arange(60.0, 20.0, -1.0)]
+    ramp = ramp_down(system, speeds, np.array([9.45 * MM, 0.0, 0.0, 0.0]), settle=3.0, measure=2.0,
+                     threshold=5e-4)
+    i = ramp.last_hunting_index
+    second = continue_from_orbit(system, ramp.final_states[i], ramp.parameters[i], amplitude_max=0.03,
+                                 parameter_range=(5.0, 600.0), max_points=60)
+    speed, amplitude = min(second.folds())
+    assert ramp.parameters[i + 1] <= speed <= ramp.parameters[i]
+    assert 6.5 * MM < amplitude < 7.5 * MM

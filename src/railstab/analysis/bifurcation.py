@@ -473,10 +473,13 @@ def continue_from_orbit(system: ShootingSystem, state: np.ndarray, parameter: fl
     Notes
     -----
     The trajectory is integrated over three periods' worth of samples: the period is
-    the time between the last two maxima of |y| of one sign, the orbit's initial state
-    the sample at the last maximum with the phase state set to zero; the state scales
+    the time between the last two maxima of y (the phase state crossing zero where y
+    exceeds half its largest value, interpolated between samples), the orbit's initial state the state at the last
+    maximum (integrated from the sample before it), phase state zero; the state scales
     are each state's largest |x_k| relative to |y| over that stretch.  A Newton solve at
-    fixed parameter gives the orbit; then the steps of :func:`continue_from_hopf`.
+    that amplitude (regular also at a fold in V, where a ramp-down's last hunting cycle
+    lies; at fixed parameter if that fails) gives the orbit, whose speed may differ
+    slightly from ``parameter``; then the steps of :func:`continue_from_hopf`.
     The returned branch has ``hopf`` None and status ``"no periodic orbit found"`` when
     no cycle is found.
     """
@@ -495,7 +498,9 @@ def continue_from_orbit(system: ShootingSystem, state: np.ndarray, parameter: fl
     u0 = _pack(system, x0, period, parameter, scales)
     row = np.zeros(scales.size)
     row[-1] = 1.0
-    u, _ = _newton(shooting.residual, u0, constraint=(row, u0[-1]), max_iter=AMPLITUDE_NEWTON_ITERATIONS)
+    u, _ = shooting.solve_at_amplitude(u0, u0[shooting.amp_index])
+    if u is None or not shooting._accept(u):  # at a turning point in A: hold the speed instead
+        u, _ = _newton(shooting.residual, u0, constraint=(row, u0[-1]), max_iter=AMPLITUDE_NEWTON_ITERATIONS)
     if u is None or not shooting._accept(u):
         return Branch([], None, "no periodic orbit found")
     return _follow(shooting, u, math.copysign(1.0, direction) * row, None, amplitude_max, parameter_range, step,
@@ -503,7 +508,7 @@ def continue_from_orbit(system: ShootingSystem, state: np.ndarray, parameter: fl
 
 
 def _cycle_from_trajectory(system, x, parameter, periods: int = 3):
-    """(x0 at a maximum of |y| with the phase state 0, period, |x_k| ranges / |y| range) of the
+    """(x0 at a maximum of y with the phase state 0, period, |x_k| ranges / |y| range) of the
     cycle a trajectory from x is on, or None if it shows no repeated maximum."""
     probe = 1.0  # [s], doubled until the trajectory crosses y = 0 five times
     while True:
@@ -516,14 +521,18 @@ def _cycle_from_trajectory(system, x, parameter, periods: int = 3):
         probe *= 2
     duration = periods * 2 * (t[crossings[-1]] - t[crossings[0]]) / (crossings.size - 1)
     t, states = system.simulate(states[-1], parameter, duration)
-    y = states[:, system.amplitude_index]
-    peaks = [i for i in range(1, len(y) - 1) if y[i] > 0 and y[i] >= y[i - 1] and y[i] > y[i + 1]]
-    if len(peaks) < 2:
+    y, phase = states[:, system.amplitude_index], states[:, system.phase_index]
+    # the maxima of y: the phase state crosses zero near max y; the crossing time by linear
+    # interpolation, the state there by integrating from the sample before it
+    samples = [k for k in range(len(t) - 1)
+               if (phase[k] > 0) != (phase[k + 1] > 0) and y[k] > 0.5 * np.max(y)]
+    if len(samples) < 2:
         return None
-    x0 = states[peaks[-1]].copy()
+    times = [t[k] + (t[k + 1] - t[k]) * phase[k] / (phase[k] - phase[k + 1]) for k in samples[-2:]]
+    x0 = system.flow(states[samples[-1]], parameter, times[-1] - t[samples[-1]])
     x0[system.phase_index] = 0.0
     ranges = np.max(np.abs(states), axis=0)
-    return x0, float(t[peaks[-1]] - t[peaks[-2]]), ranges / ranges[system.amplitude_index]
+    return x0, float(times[-1] - times[-2]), ranges / ranges[system.amplitude_index]
 
 
 def _follow(shooting: _Shooting, u: np.ndarray, reference: np.ndarray, hopf, amplitude_max: float,
