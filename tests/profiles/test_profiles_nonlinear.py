@@ -9,6 +9,7 @@ from railstab.dynamics.simulation import run_from
 from railstab.params import load_config
 from railstab.profiles import ContactTable, WheelsetTrack, contact_geometry, integration_conicity
 from railstab.profiles import rail_60e1_profile, s1002_profile
+from railstab.errors import RailstabInputError
 from railstab.profiles.nonlinear import profiled_model, settle
 
 MM = 1e-3
@@ -98,3 +99,21 @@ def test_bifurcation_model_on_real_profiles():
     # the Hopf search brackets and refines to ~1e-8 relative; the rest Jacobian is taken by
     # finite differences (1e-11 m) of the same piecewise-linear table
     assert hopf.parameter == pytest.approx(critical_speed(wheelset.replace(conicity=local)).speed, rel=1e-6)
+
+
+def test_flanged_wheelset_takes_the_elastic_table_by_default():
+    """Without a rigid table the bifurcation model uses the elastic Delta r(y) of
+    railstab.profiles.elastic (the same as elastic_flanged_wheelset); an unknown
+    geometry name is an input error naming the field."""
+    from railstab.profiles.elastic import elastic_contact_table
+    from railstab.profiles.nonlinear import flanged_wheelset
+
+    wheelset = load_config("table1").wheelset
+    track = WheelsetTrack(s1002_profile(), rail_60e1_profile(), nominal_radius=wheelset.rolling_radius,
+                          rail_inclination=1 / 40)
+    model = flanged_wheelset(wheelset, track)
+    elastic = elastic_contact_table(track, wheelset.normal_load)
+    finite = np.isfinite(elastic.delta_r)
+    np.testing.assert_array_equal(model.rolling_radius_difference[1], elastic.delta_r[finite])
+    with pytest.raises(RailstabInputError, match="profiles.contact_geometry"):
+        flanged_wheelset(wheelset, track, geometry="soft")

@@ -14,8 +14,12 @@
 - :mod:`~railstab.profiles.surfaces`: the profiles as :mod:`railstab.contact` master
   surfaces (wheel: revolution of the profile spline, rail: extrusion of the inclined
   upper surface) and first guesses from the rigid table;
+- :mod:`~railstab.profiles.elastic`: elastic (multi-point) contact geometry, continuous
+  through the contact-point jumps (:func:`~railstab.profiles.elastic.elastic_contact_table`);
 - :mod:`~railstab.profiles.nonlinear`: the :mod:`railstab.dynamics` wheelset on real
-  profiles (:func:`~railstab.profiles.nonlinear.profiled_model`, ``settle``).
+  profiles (:func:`~railstab.profiles.nonlinear.profiled_model`, ``settle``,
+  ``simulate_profiled``) and the bifurcation model on real profiles
+  (:func:`~railstab.profiles.nonlinear.flanged_wheelset`, elastic or rigid Delta r).
 
 Frames: x forward, y lateral (left), z up; profile coordinates: field side positive.
 """
@@ -31,6 +35,7 @@ from railstab.profiles.conicity import (
     integration_conicity,
     linear_parameters,
 )
+from railstab.profiles.elastic import ElasticContactGeometry, elastic_contact_geometry, elastic_contact_table
 from railstab.profiles.geometry import ContactGeometry, ContactTable, contact_geometry
 from railstab.profiles.profile import Profile, read_profile_csv, smooth_profile, write_profile_csv
 from railstab.profiles.settings import load_profile, track_from_config
@@ -44,7 +49,8 @@ from railstab.profiles.standard import (
 from railstab.profiles.track import WheelsetTrack
 
 __all__ = [
-    "METHODS", "ConicityCurve", "ContactGeometry", "ContactTable", "Profile", "WheelsetTrack",
+    "METHODS", "ConicityCurve", "ContactGeometry", "ContactTable", "ElasticContactGeometry", "Profile",
+    "WheelsetTrack", "elastic_contact_geometry", "elastic_contact_table",
     "conical_wheel_profile", "conicity_curve", "contact_geometry", "critical_speed_curve",
     "equivalent_conicity", "harmonic_conicity", "integration_conicity", "kernels", "knife_edge_rail_profile", "linear_parameters",
     "load_profile", "rail_60e1_profile", "read_profile_csv", "s1002_height", "s1002_profile",

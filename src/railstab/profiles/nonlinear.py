@@ -340,7 +340,12 @@ def simulate_profiled(config, nonlinear, progress: bool = False):
     return result
 
 
-def flanged_wheelset(wheelset, track: WheelsetTrack, table: ContactTable | None = None, **model):
+#: Contact geometries the bifurcation model can take its Delta r(y) from.
+CONTACT_GEOMETRIES = ("elastic", "rigid")
+
+
+def flanged_wheelset(wheelset, track: WheelsetTrack, table: ContactTable | None = None,
+                     geometry: str | None = None, **model):
     """The bifurcation model (:class:`~railstab.dynamics.carter_nonlinear.FlangedWheelset`)
     with the rolling-radius difference of real profiles.
 
@@ -350,7 +355,13 @@ def flanged_wheelset(wheelset, track: WheelsetTrack, table: ContactTable | None 
     track : WheelsetTrack
         Its nominal radius should be the wheelset's rolling radius.
     table : ContactTable, optional
-        Rigid contact table of ``track`` (|y| <= 12 mm, 0.05 mm, if not given).
+        Rigid contact table of ``track`` (|y| <= 12 mm, 0.05 mm, if not given);
+        used with ``geometry = "rigid"``.
+    geometry : str, optional
+        "elastic": Delta r(y) of the elastic contact of :mod:`railstab.profiles.elastic`
+        under the wheelset's normal load, continuous through the contact-point
+        jumps; "rigid": that of the rigid contact table.  Default: "rigid" when a
+        ``table`` is given, "elastic" otherwise.
     **model
         Other fields of ``FlangedWheelset`` (creep law, flange stiffness, friction).
 
@@ -360,21 +371,27 @@ def flanged_wheelset(wheelset, track: WheelsetTrack, table: ContactTable | None 
     clearance defaults to the smallest |y| at which a rigid contact angle exceeds
     45 degrees (S1002/60E1 1:40, 1435/1360: 6.3 mm).  The model's linearisation
     at rest sees the slope of the table at y = 0, so its Hopf speed is Carter's
-    critical speed with that local conicity (tests/profiles).  The continuation of
-    :func:`railstab.analysis.nonlinear_critical_speed.bifurcation_diagram` is not
-    validated on such tables: the rigid Delta r(y) of S1002/60E1 1:40 jumps at the
-    contact-point jumps (|y| = 0.23 mm and 4.99 mm); the branch follows cycles of
-    ~0.2 mm inside the first jump down to a fold at 27.7 m/s and stops at the
-    second jump (5 mm), while the ramp-down loses the flange-contact hunting at
-    25 m/s.  Smoothing the table (contact elasticity) is the next step.
+    critical speed with that local conicity (tests/profiles).  The rigid Delta r(y)
+    of S1002/60E1 1:40 jumps at the contact-point jumps (|y| = 0.23 mm and 4.99 mm),
+    where the continuation of
+    :func:`railstab.analysis.nonlinear_critical_speed.bifurcation_diagram` stops
+    (a fold at 27.7 m/s inside the first jump); on the elastic table it passes
+    them and the flange onset (tests/analysis/test_bifurcation_fallback.py).
     """
     from railstab.dynamics.carter_nonlinear import FlangedWheelset
+    from railstab.errors import RailstabInputError
+    from railstab.profiles.elastic import elastic_flanged_wheelset
     from railstab.profiles.summary import flange_contact_lateral
 
+    geometry = geometry or ("rigid" if table is not None else "elastic")
+    if geometry not in CONTACT_GEOMETRIES:
+        raise RailstabInputError("profiles.contact_geometry", geometry, f"one of {', '.join(CONTACT_GEOMETRIES)}")
+    if geometry == "elastic":
+        return elastic_flanged_wheelset(wheelset, track, **model)
     table = table or ContactTable.build(track, lateral_max=12 * MM, step=0.05 * MM)
-    geometry = table.geometry()
-    finite = np.isfinite(geometry.delta_r)
-    model.setdefault("flange_clearance", flange_contact_lateral(geometry))
+    rigid = table.geometry()
+    finite = np.isfinite(rigid.delta_r)
+    model.setdefault("flange_clearance", flange_contact_lateral(rigid))
     return FlangedWheelset(wheelset=wheelset,
-                           rolling_radius_difference=(geometry.lateral[finite], geometry.delta_r[finite]),
+                           rolling_radius_difference=(rigid.lateral[finite], rigid.delta_r[finite]),
                            **model)
