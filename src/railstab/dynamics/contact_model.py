@@ -21,10 +21,9 @@ from railstab.contact.pair import ContactLaw, default_options
 from railstab.contact.profiles import Segment
 from railstab.contact.surfaces import RevolutionSurface, circular_rail
 from railstab.dynamics import kernel as K
+from railstab.dynamics import outputs as O
 from railstab.errors import RailstabInputError
 
-#: Names of the conical model's pairs (output-column prefixes), in kernel order.
-CONICAL_PAIRS = ("left_tread", "left_flank", "right_tread", "right_flank")
 WHEELS = ("left", "right")
 ROLES = ("tread", "flange")
 
@@ -155,7 +154,7 @@ def conical_pairs(geometry, rail_radius: float, flank_window: float) -> list:
     guess = first_guess_table(geometry, rail_radius)
     return [ContactPair(name, wheel, rail, role, tuple(guess[k]), flank_window if role == "flange" else -math.inf)
             for k, (name, wheel, rail, role) in enumerate(zip(
-                CONICAL_PAIRS, ("left", "left", "right", "right"), (0, 0, 1, 1),
+                O.PAIRS, ("left", "left", "right", "right"), (0, 0, 1, 1),
                 ("tread", "flange", "tread", "flange")))]
 
 
