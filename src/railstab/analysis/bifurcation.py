@@ -282,7 +282,7 @@ def refine_fold(system: ShootingSystem, orbits: list, index: int, fun_at_amplitu
 
 ARCLENGTH_STEP_FLOOR = 1e-2
 """Smallest pseudo-arclength step, as a fraction of the initial ``step``, before the
-continuation falls back to steps in the amplitude."""
+continuation falls back to natural steps in the amplitude (then in the speed)."""
 NATURAL_STEP_FIRST = 0.05
 """First step of a fallback in the amplitude or the speed, in scaled units (1 unit = 1 % of
 ``amplitude_max`` or of the Hopf speed)."""
@@ -294,17 +294,22 @@ AMPLITUDE_NEWTON_ITERATIONS = 30
 Delta r(y) is tabulated and steep the finite-difference Jacobian is poor and Newton converges
 only linearly (contraction ~0.3-0.5 per iteration seen at the S1002/60E1 flange onset)."""
 QUICK_CONVERGENCE = 5
-"""An amplitude step that converged in at most this many Newton iterations marks a smooth
-stretch of the branch: the next step tries the pseudo-arclength again."""
+"""A natural (amplitude or speed) step that converged in at most this many Newton iterations
+marks a smooth stretch of the branch: the next step tries the pseudo-arclength again."""
 MAX_CORRECTION = 1.0
 """Largest distance of an arclength corrector from its predictor, in step lengths h: beyond
 it Newton has left the local branch (on a sharp bend the hyperplane t . (u - u_pred) = 0 can
 meet a distant part of the branch) and the step is refused (then halved).  Smooth branches
-correct by a small fraction of h (Carter's flanged wheelset at most 0.54, Stuart-Landau 0.11)."""
+correct by a small fraction of h (Carter's flanged wheelset at most 0.54, Stuart-Landau 0.11).
+Natural steps are held to the same bound relative to their predictor's step."""
+STEP_KINDS = ("arclength", "amplitude", "speed")
+NATURAL_SLOPE_MIN = 1e-2
+"""A natural step in the amplitude (speed) is tried only where the unit tangent's amplitude
+(speed) component exceeds this: near a turning point in that variable it cannot pass."""
 
 
 class _Shooting:
-    """The scaled shooting equations of one branch and its two kinds of continuation step.
+    """The scaled shooting equations of one branch and its kinds of continuation step.
 
     Unknowns u (scaled): the states but the phase one, the period, the parameter.  The
     amplitude is the scaled unknown ``amp_index``; ``amp_row`` picks it out.
@@ -358,7 +363,9 @@ class _Shooting:
         |delta| is halved down to :data:`NATURAL_STEP_MIN`.
 
         The predictor moves along ``direction`` (the last tangent or secant) to the new
-        value.  Returns (u_new, delta, Newton iterations), u_new None on failure.
+        value; a corrector farther from it than ``MAX_CORRECTION`` times the predictor's
+        step is refused (a jump to another part of the branch, e.g. to the outer cycle at
+        the same speed).  Returns (u_new, delta, Newton iterations), u_new None on failure.
         """
         slope = direction[index]
         row = np.zeros(u.size)
@@ -374,11 +381,6 @@ class _Shooting:
             delta *= 0.5
         return None, delta, 0
 
-
-STEP_KINDS = ("arclength", "amplitude", "speed")
-NATURAL_SLOPE_MIN = 1e-2
-"""A natural step in the amplitude (speed) is tried only where the unit tangent's amplitude
-(speed) component exceeds this: near a turning point in that variable it cannot pass."""
 
 
 def continue_from_hopf(system: ShootingSystem, hopf: HopfPoint, amplitude_start: float,
