@@ -1,10 +1,12 @@
-"""The continuation through a steep Delta r(y) (amplitude fallback) and honest reporting of
-incomplete branches.
+"""The continuation through a steep Delta r(y) (natural-continuation fallbacks), branches
+started from a ramp-down cycle, and honest reporting of incomplete branches.
 
 On the elastic S1002/60E1 1:40 table (railstab.profiles.elastic) Delta r(y) rises with a
 slope ~50 at the flange onset (~6.35 mm); the pseudo-arclength corrector stalls there and
 the continuation falls back to steps in the amplitude.  The fold (the nonlinear critical
-speed) is checked against the ramp-down, an independent method (time integration).
+speed) is checked against the ramp-down, an independent method (time integration), and
+against a second branch started from the ramp-down's last hunting cycle.  The fallback
+steps themselves are checked on the quintic Stuart-Landau closed form.
 """
 
 import json
