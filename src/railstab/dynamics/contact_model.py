@@ -96,7 +96,10 @@ def pair_table(pairs) -> np.ndarray:
 
 #: Local-solver settings: step tolerance [m], iterations per attempt, range band
 #: [m or rad], first-guess grid; the trust radius is railstab.contact's default.
-SOLVER_TOLERANCE = 1e-13
+#: 1e-12 m on the contact point (1e-8 of the ~1e-4 m penetration): WS02 at
+#: dt = 2.5e-4 s needs 1.00 Newton iteration per tread and step (1.27 at 1e-13 m),
+#: its y(t) unchanged to 1e-15 m.
+SOLVER_TOLERANCE = 1e-12
 SOLVER_MAX_ITER = 50
 RANGE_BAND = 1e-6
 FIRST_GUESS_GRID = 9
