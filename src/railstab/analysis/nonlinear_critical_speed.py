@@ -81,15 +81,30 @@ def bifurcation_inputs(config) -> tuple[FlangedWheelset, BifurcationSettings]:
     """The model and the settings of a config's ``[bifurcation]`` table, validated.
 
     Keys are the settings (:data:`SETTINGS_FIELDS`), the model fields
-    (:data:`~railstab.dynamics.carter_nonlinear.FLANGE_FIELDS`) and ``creep_law``;
-    anything else is an input error with the closest known key suggested.
+    (:data:`~railstab.dynamics.carter_nonlinear.FLANGE_FIELDS`), ``creep_law`` and
+    ``contact_geometry``; anything else is an input error with the closest known key
+    suggested.  With a ``[profiles]`` table the model's Delta r(y) is that of the
+    real profiles (:func:`railstab.profiles.nonlinear.flanged_wheelset`), from the
+    elastic contact geometry or, with ``contact_geometry = "rigid"``, the rigid one.
     """
     table = dict(config.extra.get("bifurcation", {}))
-    known = {**SETTINGS_FIELDS, **FLANGE_FIELDS, "creep_law": None}
+    known = {**SETTINGS_FIELDS, **FLANGE_FIELDS, "creep_law": None, "contact_geometry": None}
     for key in table:
         resolve_name(key, known, "bifurcation.")
+    geometry = table.pop("contact_geometry", None)
     model_keys = {k: v for k, v in table.items() if k not in SETTINGS_FIELDS}
-    return FlangedWheelset.from_config(config, model_keys), BifurcationSettings.from_table(table)
+    settings = BifurcationSettings.from_table(table)
+    if "profiles" not in config.extra:
+        if geometry is not None:
+            raise RailstabInputError("bifurcation.contact_geometry", geometry,
+                                     "only with a [profiles] table (the default model has no profiles)")
+        return FlangedWheelset.from_config(config, model_keys), settings
+    from railstab.profiles.nonlinear import flanged_wheelset
+    from railstab.profiles.settings import track_from_config
+
+    model = flanged_wheelset(config.wheelset, track_from_config(config), geometry=geometry or "elastic",
+                             **FlangedWheelset.fields_from_table(model_keys))
+    return model, settings
 
 
 @dataclass(frozen=True)

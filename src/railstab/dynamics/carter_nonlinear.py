@@ -151,12 +151,18 @@ class FlangedWheelset:
         the whole table into model and analysis settings.
         """
         table = dict(config.extra.get("bifurcation", {}) if table is None else table)
+        return cls(wheelset=config.wheelset, **cls.fields_from_table(table))
+
+    @staticmethod
+    def fields_from_table(table: dict) -> dict:
+        """Constructor keywords from the model keys of a ``[bifurcation]`` table (names resolved)."""
+        table = dict(table)
         model = {}
         if "creep_law" in table:
             model["creep_law_name"] = table.pop("creep_law")
         for key, value in table.items():
             model[resolve_name(key, FLANGE_FIELDS, "bifurcation.")] = value
-        return cls(wheelset=config.wheelset, **model)
+        return model
 
     def creep(self) -> CreepLaw:
         """The creep law object (per wheel, at the load N0)."""
