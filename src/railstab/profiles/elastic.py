@@ -48,7 +48,7 @@ from railstab.creep.hertz import reduced_modulus
 from railstab.errors import RailstabInputError
 from railstab.params.fields import FieldSpec
 from railstab.profiles import elastic_kernels as ek
-from railstab.profiles.geometry import SIDES, _check_lateral, contact_geometry
+from railstab.profiles.geometry import SIDES, WheelDifferences, _check_lateral, contact_geometry
 from railstab.profiles.track import WheelsetTrack, kernel_inputs
 
 MM = 1e-3
@@ -74,7 +74,7 @@ ELASTIC_FIELDS: dict[str, FieldSpec] = {
 
 
 @dataclass(frozen=True)
-class ElasticContactGeometry:
+class ElasticContactGeometry(WheelDifferences):
     """Elastic multi-point contact geometry at a set of lateral displacements (yaw 0).
 
     Attributes
@@ -113,16 +113,6 @@ class ElasticContactGeometry:
     converged: np.ndarray
     wheel_load: float
     track: WheelsetTrack = field(repr=False)
-
-    @property
-    def delta_r(self) -> np.ndarray:
-        """Force-weighted rolling-radius difference r_L - r_R [m]."""
-        return self.left["rolling_radius"] - self.right["rolling_radius"]
-
-    @property
-    def contact_angle_difference(self) -> np.ndarray:
-        """Force-weighted delta_L - delta_R [rad]."""
-        return self.left["contact_angle"] - self.right["contact_angle"]
 
     @property
     def vertical_load(self) -> np.ndarray:

@@ -26,8 +26,23 @@ SIDES = ("left", "right")
 SIDE_QUANTITIES = kernels.SIDE_COLUMNS
 
 
+class WheelDifferences:
+    """Left-minus-right quantities of a geometry whose ``left``/``right`` dicts hold
+    ``rolling_radius`` [m] and ``contact_angle`` [rad] per lateral displacement."""
+
+    @property
+    def delta_r(self) -> np.ndarray:
+        """Rolling-radius difference r_L - r_R [m]."""
+        return self.left["rolling_radius"] - self.right["rolling_radius"]
+
+    @property
+    def contact_angle_difference(self) -> np.ndarray:
+        """delta_L - delta_R [rad]."""
+        return self.left["contact_angle"] - self.right["contact_angle"]
+
+
 @dataclass(frozen=True)
-class ContactGeometry:
+class ContactGeometry(WheelDifferences):
     """Rigid wheelset-track contact geometry at a set of lateral displacements.
 
     Attributes
@@ -58,16 +73,6 @@ class ContactGeometry:
     left: dict
     right: dict
     track: WheelsetTrack = field(repr=False)
-
-    @property
-    def delta_r(self) -> np.ndarray:
-        """Rolling-radius difference r_L - r_R [m]."""
-        return self.left["rolling_radius"] - self.right["rolling_radius"]
-
-    @property
-    def contact_angle_difference(self) -> np.ndarray:
-        """delta_L - delta_R [rad]."""
-        return self.left["contact_angle"] - self.right["contact_angle"]
 
     @property
     def vertical_displacement(self) -> np.ndarray:
