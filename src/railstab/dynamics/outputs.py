@@ -7,6 +7,7 @@ imported lazily: without it the Parquet file is skipped with a message.
 
 from __future__ import annotations
 
+import functools
 import sys
 from pathlib import Path
 
@@ -45,6 +46,13 @@ N_COLUMNS = len(COLUMNS)
 COLUMN_INDEX = {name: k for k, name in enumerate(COLUMNS)}
 
 
+@functools.lru_cache(maxsize=1)
+def _notice_no_pyarrow() -> None:
+    """Say once per process that the Parquet copies are skipped."""
+    print("railstab: pyarrow is not installed (pip install 'railstab[data]'); time series written "
+          "as CSV only", file=sys.stderr)
+
+
 def write_table(path_stem: Path, rows: np.ndarray, columns=COLUMNS, parquet: bool = True) -> list[Path]:
     """Write ``<stem>.csv`` and, when pyarrow is installed, ``<stem>.parquet``.
 
@@ -58,8 +66,7 @@ def write_table(path_stem: Path, rows: np.ndarray, columns=COLUMNS, parquet: boo
             import pyarrow as pa
             import pyarrow.parquet as pq
         except ImportError:
-            print("railstab: pyarrow is not installed (pip install 'railstab[data]'); "
-                  "wrote CSV only", file=sys.stderr)
+            _notice_no_pyarrow()
             return written
         table = pa.table({name: rows[:, k] for k, name in enumerate(columns)})
         sink = pa.BufferOutputStream()
