@@ -25,7 +25,7 @@ def _config(bifurcation=None, profiles=True):
 def test_profiles_table_gives_the_elastic_delta_r_and_keeps_the_model_keys():
     config = _config({"friction": 0.25, "speed_max": 60.0})
     model, settings = bifurcation_inputs(config)
-    elastic = elastic_contact_table(track_from_config(config), config.wheelset.normal_load)
+    elastic = elastic_contact_table(track_from_config(config), config.wheelset.normal_load, lateral_max=20 * MM)
     finite = np.isfinite(elastic.delta_r)
     np.testing.assert_array_equal(model.rolling_radius_difference[0], elastic.lateral[finite])
     np.testing.assert_array_equal(model.rolling_radius_difference[1], elastic.delta_r[finite])
@@ -35,7 +35,7 @@ def test_profiles_table_gives_the_elastic_delta_r_and_keeps_the_model_keys():
 def test_rigid_contact_geometry_on_request():
     config = _config({"contact_geometry": "rigid"})
     model, _ = bifurcation_inputs(config)
-    rigid = ContactTable.build(track_from_config(config), lateral_max=12 * MM, step=0.05 * MM).geometry()
+    rigid = ContactTable.build(track_from_config(config), lateral_max=20 * MM, step=0.05 * MM).geometry()
     finite = np.isfinite(rigid.delta_r)
     np.testing.assert_array_equal(model.rolling_radius_difference[1], rigid.delta_r[finite])
 

@@ -112,7 +112,7 @@ def test_flanged_wheelset_takes_the_elastic_table_by_default():
     track = WheelsetTrack(s1002_profile(), rail_60e1_profile(), nominal_radius=wheelset.rolling_radius,
                           rail_inclination=1 / 40)
     model = flanged_wheelset(wheelset, track)
-    elastic = elastic_contact_table(track, wheelset.normal_load)
+    elastic = elastic_contact_table(track, wheelset.normal_load, lateral_max=20e-3)
     finite = np.isfinite(elastic.delta_r)
     np.testing.assert_array_equal(model.rolling_radius_difference[1], elastic.delta_r[finite])
     with pytest.raises(RailstabInputError, match="profiles.contact_geometry"):

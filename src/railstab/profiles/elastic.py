@@ -308,6 +308,11 @@ def elastic_contact_table(track: WheelsetTrack, wheel_load: float, lateral_max: 
     return elastic_contact_geometry(track, step * np.arange(-count, count + 1), wheel_load, **elastic)
 
 
+#: Lateral range of the Delta r(y) tables of the bifurcation model [m]: hunting cycles
+#: reach 16 mm above ~34 m/s on S1002/60E1, and np.interp holds a table constant beyond its end.
+BIFURCATION_TABLE_RANGE = 20.0 * MM
+
+
 def elastic_flanged_wheelset(wheelset, track: WheelsetTrack, geometry: ElasticContactGeometry | None = None,
                              wheel_load: float | None = None, **model):
     """The bifurcation model (:class:`~railstab.dynamics.carter_nonlinear.FlangedWheelset`)
@@ -320,7 +325,8 @@ def elastic_flanged_wheelset(wheelset, track: WheelsetTrack, geometry: ElasticCo
     track : WheelsetTrack
         Its nominal radius should be the wheelset's rolling radius.
     geometry : ElasticContactGeometry, optional
-        Elastic table of ``track`` (|y| <= 12 mm in 0.05 mm steps if not given).
+        Elastic table of ``track`` (|y| <= :data:`BIFURCATION_TABLE_RANGE` in 0.05 mm
+        steps if not given).
     wheel_load : float, optional
         Vertical load per wheel Q [N] for the table.
     **model
@@ -338,7 +344,7 @@ def elastic_flanged_wheelset(wheelset, track: WheelsetTrack, geometry: ElasticCo
 
     if geometry is None:
         load = wheelset.normal_load if wheel_load is None else wheel_load
-        geometry = elastic_contact_table(track, load)
+        geometry = elastic_contact_table(track, load, lateral_max=BIFURCATION_TABLE_RANGE)
     finite = np.isfinite(geometry.delta_r)
     if "flange_clearance" not in model:
         model["flange_clearance"] = flange_contact_lateral(contact_geometry(track, geometry.lateral))

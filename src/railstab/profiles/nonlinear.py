@@ -355,7 +355,7 @@ def flanged_wheelset(wheelset, track: WheelsetTrack, table: ContactTable | None 
     track : WheelsetTrack
         Its nominal radius should be the wheelset's rolling radius.
     table : ContactTable, optional
-        Rigid contact table of ``track`` (|y| <= 12 mm, 0.05 mm, if not given);
+        Rigid contact table of ``track`` (|y| <= 20 mm, 0.05 mm, if not given);
         used with ``geometry = "rigid"``.
     geometry : str, optional
         "elastic": Delta r(y) of the elastic contact of :mod:`railstab.profiles.elastic`
@@ -380,7 +380,7 @@ def flanged_wheelset(wheelset, track: WheelsetTrack, table: ContactTable | None 
     """
     from railstab.dynamics.carter_nonlinear import FlangedWheelset
     from railstab.errors import RailstabInputError
-    from railstab.profiles.elastic import elastic_flanged_wheelset
+    from railstab.profiles.elastic import BIFURCATION_TABLE_RANGE, elastic_flanged_wheelset
     from railstab.profiles.summary import flange_contact_lateral
 
     geometry = geometry or ("rigid" if table is not None else "elastic")
@@ -388,7 +388,7 @@ def flanged_wheelset(wheelset, track: WheelsetTrack, table: ContactTable | None 
         raise RailstabInputError("profiles.contact_geometry", geometry, f"one of {', '.join(CONTACT_GEOMETRIES)}")
     if geometry == "elastic":
         return elastic_flanged_wheelset(wheelset, track, **model)
-    table = table or ContactTable.build(track, lateral_max=12 * MM, step=0.05 * MM)
+    table = table or ContactTable.build(track, lateral_max=BIFURCATION_TABLE_RANGE, step=0.05 * MM)
     rigid = table.geometry()
     finite = np.isfinite(rigid.delta_r)
     model.setdefault("flange_clearance", flange_contact_lateral(rigid))
