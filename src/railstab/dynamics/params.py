@@ -27,7 +27,7 @@ from dataclasses import dataclass, fields
 
 from railstab.contact.pair import TANGENTIAL_GAP_RULES
 from railstab.errors import RailstabInputError
-from railstab.params.fields import FieldSpec, resolve_name
+from railstab.params.fields import FieldSpec, resolve_name, validate_fields
 
 _POS = dict(lower=0.0, lower_open=True)
 _NONNEG = dict(lower=0.0)
@@ -191,13 +191,9 @@ class NonlinearParams:
     model: str = "WS02"
 
     def __post_init__(self):
-        for key, spec in NONLINEAR_FIELDS.items():
-            object.__setattr__(self, key, spec.check(getattr(self, key), "nonlinear."))
+        validate_fields(self, NONLINEAR_FIELDS, "nonlinear.")
         object.__setattr__(self, "stop_on", _check_events(self.stop_on))
-        if self.tangential_gap not in TANGENTIAL_GAP_UPDATES:
-            raise RailstabInputError("nonlinear.tangential_gap", self.tangential_gap,
-                                     f"one of {', '.join(TANGENTIAL_GAP_UPDATES)}")
-        for key, allowed in (("tangential_law", TANGENTIAL_LAWS),
+        for key, allowed in (("tangential_gap", TANGENTIAL_GAP_UPDATES), ("tangential_law", TANGENTIAL_LAWS),
                              ("creep_coefficients", CREEP_COEFFICIENTS)):
             if getattr(self, key) not in allowed:
                 raise RailstabInputError(f"nonlinear.{key}", getattr(self, key), f"one of {', '.join(allowed)}")
