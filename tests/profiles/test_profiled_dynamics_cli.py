@@ -37,6 +37,10 @@ def test_simulate_nonlinear_on_profiles_writes_the_pieces(tmp_path):
     rows = (out / "S1002_60E1_timeseries.csv").read_text().splitlines()[1:]
     left = header.index("left_tread_1_normal_force_N")  # y0 = 3 mm: the inner tread carries the left wheel
     assert all(float(row.split(",")[left]) > 0 for row in rows)
+    # Carter's reference response uses the profiles' EN 15302 conicity at |y0| = 3 mm
+    # (S1002/60E1 1:40, 1435/1360: 0.177, README and tests/profiles/test_conicity*)
+    assert summary["profiles"]["equivalent_conicity"] == pytest.approx(0.177, abs=5e-4)
+    assert (out / "lateral_responses.csv").exists()
 
 
 @pytest.mark.parametrize("option", [["--convergence"], ["--critical-speed", "10", "20"]])

@@ -140,6 +140,7 @@ def _report(result, quiet: bool) -> None:
 
 def run_simulate_nonlinear(args) -> int:
     from railstab.dynamics.studies import carter_reference, convergence_study, write_ws_outputs
+    from railstab.profiles.nonlinear import carter_reference_wheelset
 
     runs = [(label, config, _params(config, args, args.continue_on)) for label, config in _configs(args)]
     results, plotted = [], []
@@ -157,7 +158,7 @@ def run_simulate_nonlinear(args) -> int:
                 write_csv_atomic(Path(stage) / f"{params.model}_convergence.csv", _table_columns(study.table))
                 _print_convergence(study, args.quiet)
                 plotted[-1] = study.results[-1]  # the finest time step
-        linear = carter_reference(runs[0][1].wheelset, results[0].nonlinear)
+        linear = carter_reference(carter_reference_wheelset(runs[0][1].wheelset, results[0]), results[0].nonlinear)
         write_ws_outputs(results, linear, stage, parquet=not args.no_parquet, plotted=plotted)
         if args.critical_speed is not None:
             _critical_speed(runs[0][1].wheelset, runs[0][2], args, stage)

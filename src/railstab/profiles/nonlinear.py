@@ -334,10 +334,33 @@ def simulate_profiled(config, nonlinear, progress: bool = False):
     pieces = [p for side in SIDES for p in profile_pieces(track, table, side)]
     result.extra["profiles"] = {
         "rail_inclination": track.rail_inclination,
+        "equivalent_conicity": reference_conicity(table, nonlinear.initial_lateral_offset),
         "pairs": [{"name": p.name, "role": p.role, "profile_range_m": list(p.lateral_range)} for p in pieces],
         "cuts_m": [float(c) for c in split_points(table, "left")],
     }
     return result
+
+
+#: Amplitude of the reference conicity when the run starts centred [m].
+CENTRED_REFERENCE_AMPLITUDE = 1.0 * MM
+
+
+def reference_conicity(table: ContactTable, initial_lateral_offset: float) -> float:
+    """EN 15302 equivalent conicity (Annex B integration) of the rigid table at the run's
+    amplitude |y0| (:data:`CENTRED_REFERENCE_AMPLITUDE` for a centred start) [-]: the
+    conicity of Carter's linear reference response of a real-profile run."""
+    from railstab.profiles.conicity import equivalent_conicity
+
+    geometry = table.geometry()
+    amplitude = abs(initial_lateral_offset) or CENTRED_REFERENCE_AMPLITUDE
+    return float(equivalent_conicity(geometry.lateral, geometry.delta_r, [amplitude])[0])
+
+
+def carter_reference_wheelset(wheelset, result):
+    """The wheelset of Carter's reference response to ``result``: the wheelset itself for the
+    conical model, with the profiles' equivalent conicity for a real-profile run."""
+    profiles = result.extra.get("profiles")
+    return wheelset.replace(conicity=profiles["equivalent_conicity"]) if profiles else wheelset
 
 
 #: Contact geometries the bifurcation model can take its Delta r(y) from.
