@@ -5,9 +5,12 @@
 - :mod:`~railstab.dynamics.params`: :class:`NonlinearParams` (the ``[nonlinear]``
   table: contact, speed, loads, wheel profile, time step, events);
 - :mod:`~railstab.dynamics.track`: wheel profile (conical tread + flank) and rails;
-- :mod:`~railstab.dynamics.contact_model`: the surfaces and laws of
-  :mod:`railstab.contact` for the four wheel/rail pairs;
-- :mod:`~railstab.dynamics.kernel`: the compiled explicit time loop;
+- :mod:`~railstab.dynamics.contact_model`: the surfaces, laws and pair table of
+  :mod:`railstab.contact` (four pairs for the conical model; any number through
+  :func:`~railstab.dynamics.simulation.wheelset_on_rails`, e.g. real-profile pieces);
+- :mod:`~railstab.dynamics.kernel`: the compiled explicit time loop (second order);
+- :mod:`~railstab.dynamics.ode_reference`: the same model in rate form with
+  ``solve_ivp``, the independent check of the time integration;
 - :mod:`~railstab.dynamics.simulation`: assembly, static equilibrium,
   :func:`simulate` -> :class:`NonlinearResult`;
 - :mod:`~railstab.dynamics.studies`: WS01-WS04, Carter's reference, dt convergence;
