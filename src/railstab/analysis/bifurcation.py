@@ -640,6 +640,17 @@ class RampDown:
         i = self.last_hunting_index
         return math.nan if i is None else float(0.5 * (self.parameters[i] + self.parameters[i + 1]))
 
+    def describe(self) -> str:
+        """One line: where the hunting vanishes, or that the ramp did not see it vanish."""
+        i = self.last_hunting_index
+        if i is not None:
+            return f"hunting vanishes at {self.vanishing_parameter:.2f} m/s"
+        hunting = self.hunting
+        if hunting.size and hunting[-1]:
+            return (f"hunting persists down to the ramp's lowest speed, {self.parameters[-1]:.2f} m/s "
+                    "(lower the speed range)")
+        return "no sustained hunting at any speed of the ramp"
+
 
 def ramp_down(system: ShootingSystem, parameters, x_start: np.ndarray, settle: float,
               measure: float, threshold: float, progress: bool = False) -> RampDown:

@@ -74,8 +74,7 @@ def run_bifurcation(args) -> int:
     elif result.critical_speed_note:
         print(f"  {result.critical_speed_note}")
     if result.ramp is not None:
-        print(f"ramp-down: hunting vanishes at {result.ramp.vanishing_parameter:.2f} m/s "
-              f"(step {settings.speed_step:g} m/s)")
+        print(f"ramp-down: {result.ramp.describe()} (step {settings.speed_step:g} m/s)")
     written = ["results.json", "bifurcation_branch.csv"] + (["ramp_down.csv"] if result.ramp is not None else []) + (
         ["bifurcation_ramp_branch.csv"] if result.ramp_branch is not None else []) + ["bifurcation.png", "report.html"]
     print(f"wrote {args.out}/ ({', '.join(written)})")

@@ -131,8 +131,7 @@ def run_analyze(args) -> int:
     if bifurcation is not None:
         vnl = bifurcation.nonlinear_critical_speed
         print(f"  nonlinear critical speed {_fmt_speed(vnl)}  [flanged wheelset, "
-              f"{bifurcation.model.creep_law_name} creep; ramp-down: hunting vanishes at "
-              f"{bifurcation.ramp.vanishing_parameter:.2f} m/s]")
+              f"{bifurcation.model.creep_law_name} creep; ramp-down: {bifurcation.ramp.describe()}]")
     else:
         print(f"  nonlinear critical speed: not computed: {skipped}")
     if ws_runs is not None:
