@@ -12,35 +12,22 @@ import pytest
 from railstab.contact.kernels import layout as L
 from railstab.dynamics import kernel as K
 from railstab.dynamics import outputs as O
-from railstab.dynamics.params import nonlinear_params_from_config
 from railstab.dynamics.simulation import _static_wrench, build_model, make_state, run_from
-from railstab.params import load_config
-from railstab.profiles import ContactTable, WheelsetTrack, contact_geometry, rail_60e1_profile, s1002_profile
+from railstab.profiles import ContactTable, contact_geometry
 from railstab.profiles.nonlinear import bounce_damping, profile_pieces, profiled_model, settle, split_points
 
 MM = 1e-3
 
 
 @pytest.fixture(scope="module")
-def ws02():
-    config = load_config("ws02")
-    return config.wheelset, nonlinear_params_from_config(config)
-
-
-def _track(wheelset, inclination):
-    return WheelsetTrack(s1002_profile(), rail_60e1_profile(), nominal_radius=wheelset.rolling_radius,
-                         rail_inclination=inclination)
-
-
-@pytest.fixture(scope="module")
-def track40(ws02):
-    track = _track(ws02[0], 1 / 40)
+def track40(ws02, make_track):
+    track = make_track(ws02[0], 1 / 40)
     return track, ContactTable.build(track, lateral_max=12 * MM, step=0.05 * MM)
 
 
 @pytest.fixture(scope="module")
-def track20(ws02):
-    track = _track(ws02[0], 1 / 20)
+def track20(ws02, make_track):
+    track = make_track(ws02[0], 1 / 20)
     return track, ContactTable.build(track, lateral_max=12 * MM, step=0.05 * MM)
 
 

@@ -4,31 +4,18 @@ import numpy as np
 import pytest
 
 from railstab.dynamics import kernel as K
-from railstab.dynamics.params import nonlinear_params_from_config
 from railstab.dynamics.simulation import run_from
 from railstab.params import load_config
-from railstab.profiles import ContactTable, WheelsetTrack, contact_geometry, integration_conicity
-from railstab.profiles import rail_60e1_profile, s1002_profile
+from railstab.profiles import ContactTable, contact_geometry, integration_conicity
 from railstab.errors import RailstabInputError
 from railstab.profiles.nonlinear import profiled_model, settle
 
 MM = 1e-3
 
 
-@pytest.fixture(scope="module")
-def ws02():
-    config = load_config("ws02")
-    return config.wheelset, nonlinear_params_from_config(config)
-
-
-def _track(wheelset, inclination):
-    return WheelsetTrack(s1002_profile(), rail_60e1_profile(), nominal_radius=wheelset.rolling_radius,
-                         rail_inclination=inclination)
-
-
-def test_static_equilibrium_tends_to_the_rigid_geometry(ws02):
+def test_static_equilibrium_tends_to_the_rigid_geometry(ws02, make_track):
     wheelset, nonlinear = ws02
-    track = _track(wheelset, 1 / 40)
+    track = make_track(wheelset, 1 / 40)
     table = ContactTable.build(track, lateral_max=12 * MM, step=0.05 * MM)
     lateral = np.array([2.0, 3.0, -4.0]) * MM
     rigid = table.lookup(lateral).roll
@@ -51,12 +38,12 @@ def test_static_equilibrium_tends_to_the_rigid_geometry(ws02):
 
 
 @pytest.mark.slow
-def test_kinematic_wavelength_on_real_profiles(ws02):
+def test_kinematic_wavelength_on_real_profiles(ws02, make_track):
     """Unrestrained wheelset, 15 m/s, S1002 on 60E1 1:20 (no contact jump within +-6 mm):
     the oscillation is Klingel's kinematic one, whose wavelength for a nonlinear Delta r
     is the EN 15302 Annex B integral over the rigid table."""
     wheelset, nonlinear = ws02
-    track = _track(wheelset, 1 / 20)
+    track = make_track(wheelset, 1 / 20)
     table = ContactTable.build(track, lateral_max=12 * MM, step=0.05 * MM)
     run = nonlinear.replace(duration=4.0, initial_lateral_offset=3 * MM)
     system = profiled_model(wheelset, run, track, table=table)
@@ -79,7 +66,7 @@ def test_kinematic_wavelength_on_real_profiles(ws02):
     assert wavelength == pytest.approx(2 * np.pi * np.sqrt(e * r0 / gamma), rel=0.01)
 
 
-def test_bifurcation_model_on_real_profiles():
+def test_bifurcation_model_on_real_profiles(make_track):
     """The flanged Carter wheelset with the S1002/60E1 1:40 Delta r table: its rest state
     loses stability where Carter's linear model with the table's slope at y = 0 does."""
     from railstab.analysis.bifurcation import hopf_point
@@ -88,7 +75,7 @@ def test_bifurcation_model_on_real_profiles():
     from railstab.profiles.nonlinear import flanged_wheelset
 
     wheelset = load_config("table1").wheelset
-    track = _track(wheelset, 1 / 40)
+    track = make_track(wheelset, 1 / 40)
     table = ContactTable.build(track, lateral_max=12 * MM, step=0.05 * MM)
     model = flanged_wheelset(wheelset, track, table=table)
     assert model.flange_clearance == pytest.approx(6.3 * MM, abs=0.05 * MM)
@@ -101,7 +88,7 @@ def test_bifurcation_model_on_real_profiles():
     assert hopf.parameter == pytest.approx(critical_speed(wheelset.replace(conicity=local)).speed, rel=1e-6)
 
 
-def test_flanged_wheelset_takes_the_elastic_table_by_default():
+def test_flanged_wheelset_takes_the_elastic_table_by_default(make_track):
     """Without a rigid table the bifurcation model uses the elastic Delta r(y) of
     railstab.profiles.elastic (the same as elastic_flanged_wheelset); an unknown
     geometry name is an input error naming the field."""
@@ -109,8 +96,7 @@ def test_flanged_wheelset_takes_the_elastic_table_by_default():
     from railstab.profiles.nonlinear import flanged_wheelset
 
     wheelset = load_config("table1").wheelset
-    track = WheelsetTrack(s1002_profile(), rail_60e1_profile(), nominal_radius=wheelset.rolling_radius,
-                          rail_inclination=1 / 40)
+    track = make_track(wheelset, 1 / 40)
     model = flanged_wheelset(wheelset, track)
     elastic = elastic_contact_table(track, wheelset.normal_load, lateral_max=20e-3)
     finite = np.isfinite(elastic.delta_r)
