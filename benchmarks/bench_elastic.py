@@ -13,30 +13,21 @@ from __future__ import annotations
 
 import json
 import platform
-import time
 
 from railstab.profiles import ContactTable, WheelsetTrack, rail_60e1_profile, s1002_profile
 from railstab.profiles.elastic import elastic_contact_geometry, elastic_contact_table
+from timing import best_of  # benchmarks/timing.py
 
 MM = 1e-3
 LOAD = 45371.25  # [N] per wheel, Table 1
-
-
-def _timed(function, repeat=3):
-    best, result = float("inf"), None
-    for _ in range(repeat):
-        start = time.perf_counter()
-        result = function()
-        best = min(best, time.perf_counter() - start)
-    return best, result
 
 
 def main() -> None:
     track = WheelsetTrack(s1002_profile(), rail_60e1_profile(), nominal_radius=0.45, rail_inclination=1 / 40)
     elastic_contact_geometry(track, [0.0, 1e-4], LOAD)  # compile / load cache
     ContactTable.build(track, lateral_max=0.2 * MM, step=0.1 * MM)
-    elastic_s, table = _timed(lambda: elastic_contact_table(track, LOAD, lateral_max=12 * MM, step=0.05 * MM))
-    rigid_s, _ = _timed(lambda: ContactTable.build(track, lateral_max=12 * MM, step=0.05 * MM))
+    elastic_s, table = best_of(lambda: elastic_contact_table(track, LOAD, lateral_max=12 * MM, step=0.05 * MM))
+    rigid_s, _ = best_of(lambda: ContactTable.build(track, lateral_max=12 * MM, step=0.05 * MM))
     solves = len(table.lateral)
     print(json.dumps({
         "benchmark": "elastic_contact",

@@ -45,6 +45,8 @@ import sys
 import tempfile
 import time
 
+from timing import best_of  # benchmarks/timing.py
+
 SNIPPET = """
 import time, json
 t0 = time.perf_counter()
@@ -122,18 +124,10 @@ def main(argv=None) -> int:
 
     ws, nl = ws_model("WS02", duration=args.duration)
     simulate(ws, nl.replace(duration=0.01))
-    best, result = float("inf"), None
-    for _ in range(max(1, args.repeat)):
-        t0 = time.perf_counter()
-        result = simulate(ws, nl)
-        best = min(best, time.perf_counter() - t0)
+    best, result = best_of(lambda: simulate(ws, nl), args.repeat)
     per_second = best / result.end_time
     fine = nl.replace(time_step=1e-4)
-    fine_best = float("inf")
-    for _ in range(max(1, args.repeat)):
-        t0 = time.perf_counter()
-        fine_result = simulate(ws, fine)
-        fine_best = min(fine_best, time.perf_counter() - t0)
+    fine_best, fine_result = best_of(lambda: simulate(ws, fine), args.repeat)
     fine_per_second = fine_best / fine_result.end_time
     creep = _creep_costs(fine_best / fine_result.steps)
     python = _subprocess(args.python_duration, {"NUMBA_DISABLE_JIT": "1"}, output_step=nl.time_step)

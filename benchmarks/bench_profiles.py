@@ -18,7 +18,6 @@ from __future__ import annotations
 import contextlib
 import json
 import platform
-import time
 
 import numpy as np
 from numba.core.registry import CPUDispatcher
@@ -32,6 +31,7 @@ from railstab.profiles import (
     s1002_profile,
 )
 from railstab.profiles.track import kernel_inputs
+from timing import best_of  # benchmarks/timing.py
 
 MM = 1e-3
 
@@ -49,31 +49,22 @@ def pure_python():
             setattr(kernels, name, obj)
 
 
-def _timed(function, repeat=3):
-    best = float("inf")
-    for _ in range(repeat):
-        start = time.perf_counter()
-        result = function()
-        best = min(best, time.perf_counter() - start)
-    return best, result
-
-
 def main() -> None:
     track = WheelsetTrack(s1002_profile(), rail_60e1_profile(), nominal_radius=0.46)
     ContactTable.build(track, lateral_max=0.2 * MM, step=0.1 * MM)  # compile / load cache
-    table_s, table = _timed(lambda: ContactTable.build(track, lateral_max=10 * MM, step=0.05 * MM))
+    table_s, table = best_of(lambda: ContactTable.build(track, lateral_max=10 * MM, step=0.05 * MM))
     solves = len(table.lateral)
 
     inputs = kernel_inputs(track)
     lateral = np.array([-3.0, 0.5, 4.0]) * MM
     with pure_python():
-        python_s, _ = _timed(lambda: kernels.contact_table_kernel(lateral, 0.0, *inputs, 0.002), repeat=1)
+        python_s, _ = best_of(lambda: kernels.contact_table_kernel(lateral, 0.0, *inputs, 0.002), repeat=1)
 
     queries = np.random.default_rng(0).uniform(-9.9, 9.9, 100_000) * MM
-    lookup_s, _ = _timed(lambda: table.lookup(queries))
+    lookup_s, _ = best_of(lambda: table.lookup(queries))
     geometry = table.geometry()
     amplitudes = np.arange(1, 8.01, 0.5) * MM
-    conicity_s, _ = _timed(lambda: integration_conicity(geometry.lateral, geometry.delta_r, amplitudes))
+    conicity_s, _ = best_of(lambda: integration_conicity(geometry.lateral, geometry.delta_r, amplitudes))
 
     per_solve = table_s / solves
     python_per_solve = python_s / len(lateral)
