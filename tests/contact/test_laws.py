@@ -169,3 +169,19 @@ def test_pair_step_without_validation_matches(wheel, rail):
     assert status == L.INVALID_INPUT
     with pytest.raises(RailstabInputError):
         a.step([0, math.nan, 0.5], rot, ZERO, I3)
+
+
+def test_nan_in_the_profile_data_gives_a_status(wheel, rail):
+    """Only the surface header is checked for NaN on every solve (a spline has thousands of
+    floats); NaN in the profile data makes the Newton iterate non-finite, a failure
+    status (never an exception, never a contact); NaN in the header is INVALID_INPUT."""
+    options = ContactPair(wheel, rail).options
+    geom = np.zeros(L.GEOM_SIZE)
+    bad_data = wheel.data.copy()
+    bad_data[L.S_DATA + 3] = math.nan  # a coefficient of the profile piece
+    status = solve_local(bad_data, _centre(1e-4), I3, rail.data, ZERO, I3, np.zeros(4), options, geom)
+    assert status > L.PENETRATED
+    bad_header = wheel.data.copy()
+    bad_header[L.S_U1MAX] = math.nan
+    assert solve_local(bad_header, _centre(1e-4), I3, rail.data, ZERO, I3, np.zeros(4), options, geom) == \
+        L.INVALID_INPUT

@@ -273,3 +273,29 @@ def test_trapezoidal_gap_update_is_second_order_in_time():
         assert math.log2(diffs[0] / diffs[1]) == pytest.approx(expected, abs=0.05)
     finest = _yawing_roll("trapezoidal", 64)[0]
     assert np.linalg.norm(finest - reference) < 1e-4 * np.linalg.norm(reference)
+
+
+def test_predicted_start_changes_the_iterations_not_the_solution():
+    """The coordinates extrapolated over the last two steps (options predict=True) start
+    Newton so close to the solution of a yawing, rolling wheel that one iteration is left
+    per step (three without), and every step converges to the same contact to the
+    solver tolerance (1e-12 m)."""
+    speed, yaw_rate, dt, n = 15.0, 0.5, 2.5e-4, 60
+    results = {}
+    for predict in (False, True):
+        law = ContactLaw(normal_penalty=1e8, tangential_penalty=1e8, friction=0.3)
+        pair = ContactPair(conical_wheel(slope=0.05), circular_rail(RAIL_RADIUS), law, predict=predict)
+        centre = np.array([0.0, 0.0, RAIL_RADIUS + ROLLING_RADIUS - PEN])
+        spin = speed / ROLLING_RADIUS
+        points, iterations = [], []
+        for k in range(n):
+            t = k * dt
+            q = rot_z(yaw_rate * t) @ rot_y(spin * t)
+            omega = np.array([0.0, 0.0, yaw_rate]) + rot_z(yaw_rate * t) @ np.array([0.0, spin, 0.0])
+            status, out = pair.step(centre + [speed * t, 0.0, 0.0], q, ZERO, I3, [speed, 0, 0], omega)
+            assert status == L.PENETRATED
+            points.append(out[L.G_PA:L.G_PA + 3].copy())
+            iterations.append(out[L.G_ITER])
+        results[predict] = np.array(points), np.array(iterations[3:])  # after the start-up steps
+    np.testing.assert_allclose(results[True][0], results[False][0], atol=1e-11)
+    assert np.all(results[True][1] == 1) and np.all(results[False][1] >= 2)

@@ -48,10 +48,11 @@ def default_options(trust=None, surfaces=(), tol=1e-12, max_iter=50, band=1e-6, 
         Coordinates kept fixed (degeneration), order (ζ1, ζ2, θ1, θ2).
     predict : bool
         In a contact step (:func:`railstab.contact.kernels.laws.contact_step`) of a
-        pair in contact, start Newton from the coordinates plus their change over
-        the last committed step (linear extrapolation in time: for a rolling wheel
-        the material angle advances by V dt / r per step, which would otherwise
-        cost a Newton iteration or two).  Only the start changes, not the solution.
+        pair in contact, start Newton from the coordinates extrapolated over the
+        last two committed steps (:func:`railstab.contact.kernels.laws.predict_coordinates`:
+        for a rolling wheel the material angle advances by V dt / r per step, which
+        would otherwise cost two Newton iterations).  Only the start changes, not
+        the solution.
     """
     if trust is None:
         sizes = [s.data[L.S_SIZE] for s in surfaces] or [1.0]
@@ -74,7 +75,7 @@ def default_options(trust=None, surfaces=(), tol=1e-12, max_iter=50, band=1e-6, 
 
 
 #: Names of the tangential-gap updates (module railstab.contact.kernels.laws) and their codes.
-TANGENTIAL_GAP_RULES = {"trapezoidal": L.TANGENT_TRAPEZOIDAL, "end_tangent": L.TANGENT_FIRST_ORDER,
+TANGENTIAL_GAP_RULES = {"trapezoidal": L.TANGENT_TRAPEZOIDAL, "end_tangent": L.TANGENT_END_TANGENT,
                         "chord": L.TANGENT_CHORD}
 
 

@@ -23,7 +23,7 @@ no gap for any step size (the chord form remains available,
 ``TANGENT_CHORD``, to reproduce GIRAFFE).  The tangents Γ_A,α, Γ_B,β are the
 average of those at the last step and at this one (``TANGENT_TRAPEZOIDAL``, the
 trapezoidal rule of that time integral: second order in the time step); with the
-step-end tangents alone (``TANGENT_FIRST_ORDER``, "end_tangent") the slip of a
+step-end tangents alone (``TANGENT_END_TANGENT``, "end_tangent") the slip of a
 yawing wheel is computed with the yaw half a step ahead, a first-order error
 (:func:`trapezoidal_drift`).  R is the smallest rotation taking n_old to n.
 Elastic predictor f_t = -ε_T g_t - c_T P(v_A - v_B); Coulomb check
@@ -170,12 +170,13 @@ def trapezoidal_drift(sa, ra, sb, rb, x, history, drift):
     ½ (Γ_old + Γ) Δx with the tangents stored at the last step
     (``H_TANGENTS``), is second order.
     """
-    da1, da2, db1, db2 = _coordinate_steps(sa, sb, x, history[L.H_COORDS:L.H_COORDS + 4])
+    x_old = history[L.H_COORDS:L.H_COORDS + 4]
+    material_drift_rows(sa, ra, sb, rb, x, x_old, drift)  # with the tangents of this step
+    da1, da2, db1, db2 = _coordinate_steps(sa, sb, x, x_old)
     old = history[L.H_TANGENTS:L.H_TANGENTS + 12]
     for i in range(3):
-        now = ra[1, i] * da1 + ra[2, i] * da2 - rb[1, i] * db1 - rb[2, i] * db2
         before = old[i] * da1 + old[3 + i] * da2 - old[6 + i] * db1 - old[9 + i] * db2
-        drift[i] = 0.5 * (now + before)
+        drift[i] = 0.5 * (drift[i] + before)
 
 
 @njit(cache=True)
@@ -319,7 +320,7 @@ def tangential_gap(sa, pos_a, rot_a, ra, sb, pos_b, rot_b, rb, x, n, history, ru
 
     ``ra``, ``rb``: world rows of A and B at the current coordinates ``x``;
     ``rule``: ``TANGENT_TRAPEZOIDAL`` (tangents averaged over the step),
-    ``TANGENT_FIRST_ORDER`` (tangents at the step end) or ``TANGENT_CHORD``
+    ``TANGENT_END_TANGENT`` (tangents at the step end) or ``TANGENT_CHORD``
     (GIRAFFE's chord Γ_A(ζ_old) - Γ_B(θ_old)).
     """
     drift = np.empty(3)

@@ -72,12 +72,12 @@ L_NORMAL_LAW = 5   #: 0 linear penalty, 1 barrier (smooth, starts at gap L_BARRI
 L_BARRIER_GAP = 6  #: barrier law: gap g_b at which the force starts [m]
 L_BARRIER_EXP = 7  #: barrier law: exponent n of the polynomial part (>= 2)
 L_BARRIER_FACTOR = 8  #: barrier law: the polynomial part spans factor·g_b < g <= g_b
-L_TANGENT_GAP = 9  #: tangential gap update: TANGENT_FIRST_ORDER (default) or TANGENT_CHORD
+L_TANGENT_GAP = 9  #: tangential gap update: TANGENT_TRAPEZOIDAL (default), TANGENT_END_TANGENT or TANGENT_CHORD
 LAW_SIZE = 10
 
-TANGENT_FIRST_ORDER = 0  #: previous material points to first order, tangents at the step end
+TANGENT_END_TANGENT = 0  #: previous material points to first order, tangents at the step end (first order in dt)
 TANGENT_CHORD = 1        #: GIRAFFE's chord Γ_A(ζ_old) - Γ_B(θ_old) (as in the paper)
-TANGENT_TRAPEZOIDAL = 2  #: first order in space, tangents averaged over the step (default)
+TANGENT_TRAPEZOIDAL = 2  #: the same with the tangents averaged over the step (second order in dt; default)
 
 NORMAL_LINEAR = 0
 NORMAL_BARRIER = 1
