@@ -152,7 +152,7 @@ def _settled_state(ws02):
 def test_event_detection_from_pair_statuses(ws02, status, expected):
     system, state = _settled_state(ws02)
     events = np.zeros(E.N_EVENTS)
-    K.detect_events(state, system.model, np.array(status, dtype=np.int64), events)
+    K.detect_pair_events(state, system.model, np.array(status, dtype=np.int64), system.guess, events)
     assert set(np.flatnonzero(events)) == expected
 
 
@@ -161,15 +161,15 @@ def test_derailment_and_non_finite_state_are_detected(ws02):
     events = np.zeros(E.N_EVENTS)
     system, climbed = _settled_state(ws02)
     climbed[K.ST_POS + 1] = system.model[K.M_Y_CLIMB] + 1e-4
-    K.detect_events(climbed, system.model, ok, events)
+    K.detect_pair_events(climbed, system.model, ok, system.guess, events)
     assert events[E.EVENT_DERAILMENT] == 1.0
     lifted = climbed.copy()
     lifted[K.ST_POS + 1] = 0.0
     lifted[K.ST_POS + 2] += system.model[K.M_RISE] + 1e-3
-    K.detect_events(lifted, system.model, ok, events)
+    K.detect_pair_events(lifted, system.model, ok, system.guess, events)
     assert events[E.EVENT_DERAILMENT] == 1.0
     lifted[K.ST_POS + 2] = np.nan
-    K.detect_events(lifted, system.model, ok, events)
+    K.detect_pair_events(lifted, system.model, ok, system.guess, events)
     assert events[E.EVENT_NON_FINITE] == 1.0
     assert E.EVENT_STATUS[E.EVENT_DERAILMENT] is RunStatus.DERAILMENT
 

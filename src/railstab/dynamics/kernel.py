@@ -162,14 +162,8 @@ WHEEL_LEFT, WHEEL_RIGHT = 0, 1
 ROLE_TREAD, ROLE_FLANGE = 0, 1
 
 #: Pairs of the conical model (:mod:`railstab.dynamics.contact_model`): left tread,
-#: left flank, right tread, right flank; wheel and role columns of their pair table.
+#: left flank, right tread, right flank.
 N_PAIRS = 4
-_CONICAL_TABLE = np.zeros((N_PAIRS, PAIR_SIZE))
-_CONICAL_TABLE[:, P_WINDOW_HI] = np.inf
-_CONICAL_TABLE[:, P_FULL_LO] = -np.inf
-_CONICAL_TABLE[:, P_FULL_HI] = np.inf
-_CONICAL_TABLE[:, P_WHEEL] = WHEEL_LEFT, WHEEL_LEFT, WHEEL_RIGHT, WHEEL_RIGHT
-_CONICAL_TABLE[:, P_ROLE] = ROLE_TREAD, ROLE_FLANGE, ROLE_TREAD, ROLE_FLANGE
 
 
 @njit(cache=True)
@@ -603,12 +597,6 @@ def _failed(status, pairs):
         if pairs[k, P_ROLE] == ROLE_TREAD and (s == L.INTERSECTION or s == L.NOT_A_CONTACT):
             return True
     return False
-
-
-@njit(cache=True)
-def detect_events(state, model, status, events):
-    """:func:`detect_pair_events` for the conical model's four pairs."""
-    detect_pair_events(state, model, status, _CONICAL_TABLE, events)
 
 
 @njit(cache=True)
