@@ -220,6 +220,10 @@ def _newton(fun, u, constraint=None, tol=1e-10, max_iter=12):
 
 # -------------------------------------------------------- continuation
 
+#: Branch statuses that end a continuation regularly (anything else stopped it early).
+COMPLETE_STATUSES = ("amplitude_max", "left the speed range")
+
+
 @dataclass(frozen=True)
 class Branch:
     """A branch of periodic orbits from the Hopf point, in continuation order."""
@@ -239,6 +243,11 @@ class Branch:
     @property
     def stable(self) -> np.ndarray:
         return np.array([o.stable for o in self.orbits])
+
+    @property
+    def complete(self) -> bool:
+        """Followed to the amplitude limit or out of the speed range (not stopped early)."""
+        return self.status in COMPLETE_STATUSES
 
     fold_points: list = field(default_factory=list)  # (parameter, amplitude) of each fold
     step_kinds: list = field(default_factory=list)  # "start", then "arclength" or "amplitude" per orbit

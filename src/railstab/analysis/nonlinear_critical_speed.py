@@ -159,7 +159,7 @@ class BifurcationResult:
     @property
     def branch_complete(self) -> bool:
         """The branch was followed to the amplitude limit or out of the speed range."""
-        return self.branch.status in ("amplitude_max", "left the speed range")
+        return self.branch.complete
 
     @property
     def critical_speed_is_upper_bound(self) -> bool:
@@ -302,7 +302,7 @@ def bifurcation_diagram(model: FlangedWheelset, settings: BifurcationSettings | 
         ramp = ramp_down(system, settings.ramp_speeds, start, settings.settle_time, settings.measure_time,
                          settings.hunting_threshold, progress=progress)
         last = ramp.last_hunting_index
-        if branch.status not in ("amplitude_max", "left the speed range") and last is not None:
+        if not branch.complete and last is not None:
             ramp_branch = continue_from_orbit(
                 system, ramp.final_states[last], ramp.parameters[last], amplitude_max=settings.max_amplitude,
                 parameter_range=(settings.speed_min, settings.speed_max), direction=-1.0, step=1.0,
