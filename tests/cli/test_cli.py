@@ -46,6 +46,17 @@ def test_analyze_skip_nonlinear(tmp_path, capsys):
     assert not list(tmp_path.glob("*.png"))
 
 
+def test_analyze_marks_a_nonlinear_critical_speed_that_is_only_an_upper_bound(tmp_path, capsys):
+    """The default fold (57.95 m/s) lies below speed_min = 60 m/s: analyze prints the lowest
+    speed reached as a bound, the reason, and that the ramp-down did not see hunting vanish."""
+    config = tmp_path / "c.toml"
+    config.write_text('base = "table1"\n[bifurcation]\nspeed_min = 60.0\n')
+    code, out, _ = run(capsys, "analyze", str(config), "--skip-ws", "--no-figures", "--out", str(tmp_path / "o"))
+    assert code == 0
+    assert "nonlinear critical speed ≤ " in out and "below speed_min = 60 m/s" in out
+    assert "hunting persists down to the ramp's lowest speed, 60.00 m/s" in out
+
+
 def test_critical_speed_json_fields(capsys):
     code, out, _ = run(capsys, "critical-speed", "--json", "--method", "brent")
     data = json.loads(out)

@@ -8,7 +8,6 @@ import math
 import sys
 
 from railstab.analysis.linear_study import run_linear_study
-from railstab.errors import RailstabInputError
 from railstab.cli.common import add_config_arguments, config_from_args, parse_positive, print_json
 from railstab.io import staged_output_dir, write_csv_atomic, write_json_atomic
 from railstab.linear import METHODS, MODELS, critical_speed, eigen_analysis, linear_response
@@ -130,8 +129,11 @@ def run_analyze(args) -> int:
               f"{row['max_real_part_1_s']:+.4g} 1/s{growth_text}")
     if bifurcation is not None:
         vnl = bifurcation.nonlinear_critical_speed
-        print(f"  nonlinear critical speed {_fmt_speed(vnl)}  [flanged wheelset, "
+        bound = "≤ " if bifurcation.critical_speed_is_upper_bound else ""
+        print(f"  nonlinear critical speed {bound}{_fmt_speed(vnl)}  [flanged wheelset, "
               f"{bifurcation.model.creep_law_name} creep; ramp-down: {bifurcation.ramp.describe()}]")
+        if bifurcation.critical_speed_note:
+            print(f"    {bifurcation.critical_speed_note}")
     else:
         print(f"  nonlinear critical speed: not computed: {skipped}")
     if ws_runs is not None:

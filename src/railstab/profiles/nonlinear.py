@@ -402,7 +402,6 @@ def flanged_wheelset(wheelset, track: WheelsetTrack, table: ContactTable | None 
     them and the flange onset (tests/analysis/test_bifurcation_fallback.py).
     """
     from railstab.dynamics.carter_nonlinear import FlangedWheelset
-    from railstab.errors import RailstabInputError
     from railstab.profiles.elastic import BIFURCATION_TABLE_RANGE, elastic_flanged_wheelset
     from railstab.profiles.summary import flange_contact_lateral
 
