@@ -43,6 +43,7 @@ from scipy.integrate import solve_ivp
 
 from railstab.contact.kernels import layout as L
 from railstab.dynamics import kernel as K
+from railstab.dynamics.rotation import skew
 from railstab.dynamics.simulation import WheelsetOnRails, initial_state
 from railstab.errors import RailstabInputError
 
@@ -105,7 +106,7 @@ class RateForm:
         ds[K.ST_POS:K.ST_POS + 3] = vel
         ds[K.ST_VEL + 1:K.ST_VEL + 3] = force[1:] / sys_.model[K.M_MASS]
         q = state[K.ST_Q:K.ST_Q + 9].reshape(3, 3)
-        ds[K.ST_Q:K.ST_Q + 9] = (_skew(omega) @ q).ravel()
+        ds[K.ST_Q:K.ST_Q + 9] = (skew(omega) @ q).ravel()
         ds[K.ST_PI:K.ST_PI + 3] = torque
         ds[K.ST_SPIN] = omega @ q[:, 1]
         ds[K.ST_T] = 1.0
@@ -117,7 +118,7 @@ class RateForm:
         moved = state.copy()
         moved[K.ST_POS:K.ST_POS + 3] += delta * state[K.ST_VEL:K.ST_VEL + 3]
         q = state[K.ST_Q:K.ST_Q + 9].reshape(3, 3)
-        moved[K.ST_Q:K.ST_Q + 9] = (q + delta * (_skew(omega) @ q)).ravel()
+        moved[K.ST_Q:K.ST_Q + 9] = (q + delta * (skew(omega) @ q)).ravel()
         coords, out = self.coords.copy(), self.pair_out.copy()
         force, torque = np.zeros(3), np.zeros(3)
         K.contact_wrench(moved, omega, sys_.model, sys_.wheels, sys_.rails, sys_.rail_pos, sys_.rail_rot,
@@ -148,10 +149,6 @@ class RateForm:
             gap_rate -= max(u @ slip, 0.0) * u
         force += f_t
         torque += np.cross(point - pos, f_t)
-
-
-def _skew(w):
-    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
 
 
 def integrate_rate_form(system: WheelsetOnRails, equilibrium, duration: float, method: str = "DOP853",
