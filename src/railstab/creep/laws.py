@@ -86,13 +86,39 @@ def scale_with_load(normal_force, reference_force, semi_axis_a, semi_axis_b, f11
             f23 * r**3, f33 * r**4)
 
 
-#: Law name -> (kernel, needs the ellipse semi-axes).
+#: Integer codes of the laws for compiled callers (:func:`law_forces`), in the order of :data:`LAWS`.
+LAW_LINEAR, LAW_SHE, LAW_POLACH, LAW_FASTSIM = 0, 1, 2, 3
+
+#: Law name -> (kernel, needs the ellipse semi-axes); the position is the law code.
 LAWS = {
     "linear": (linear_law, False),
     "shen_hedrick_elkins": (she_law, False),
     "polach": (polach_law, True),
     "fastsim": (fastsim_law, True),
 }
+
+
+@njit(cache=True)
+def law_forces(code, xi_x, xi_y, spin, normal_force, friction, speed, semi_axis_a, semi_axis_b,
+               f11, f22, f23, f33, options):
+    """(F_x, F_y, M_z) on the wheel [N, N, N m] from the law with integer ``code`` (``LAW_*``).
+
+    The common signature (module docstring) with the law code in front: one
+    compiled function serves every law, so compiled callers with ``cache=True``
+    take an integer, not a function (see the module docstring).  An unknown code
+    gives the linear law; :func:`creep_law` only builds known ones.
+    """
+    if code == LAW_SHE:
+        return she_law(xi_x, xi_y, spin, normal_force, friction, speed, semi_axis_a, semi_axis_b,
+                       f11, f22, f23, f33, options)
+    if code == LAW_POLACH:
+        return polach_law(xi_x, xi_y, spin, normal_force, friction, speed, semi_axis_a, semi_axis_b,
+                          f11, f22, f23, f33, options)
+    if code == LAW_FASTSIM:
+        return fastsim_law(xi_x, xi_y, spin, normal_force, friction, speed, semi_axis_a, semi_axis_b,
+                           f11, f22, f23, f33, options)
+    return linear_law(xi_x, xi_y, spin, normal_force, friction, speed, semi_axis_a, semi_axis_b,
+                      f11, f22, f23, f33, options)
 ALIASES = {"kalker": "linear", "kalker_linear": "linear", "she": "shen_hedrick_elkins"}
 
 
@@ -144,6 +170,11 @@ class CreepLaw:
         """The compiled kernel of this law (common signature, see the module)."""
         return LAWS[self.name][0]
 
+    @property
+    def code(self) -> int:
+        """The law's integer code for :func:`law_forces` (``LAW_*``)."""
+        return list(LAWS).index(self.name)
+
     def forces(self, xi_x, xi_y=0.0, spin=0.0, *, normal_force=None, speed=1.0) -> CreepForces:
         """Forces on the wheel for creepages (scalars or arrays, broadcast).
 
@@ -168,15 +199,16 @@ class CreepLaw:
         if not (np.isfinite(xs).all() and np.isfinite(ys).all() and np.isfinite(ss).all()):
             raise RailstabInputError("creepages", "non-finite values", "finite creepages")
         out = np.empty((3,) + xs.shape)
-        _evaluate(self.kernel, xs.ravel(), ys.ravel(), ss.ravel(), load, self.friction, speed,
+        _evaluate(self.code, xs.ravel(), ys.ravel(), ss.ravel(), load, self.friction, speed,
                   *geometry, self.options, out.reshape(3, -1))
         return CreepForces(out[0], out[1], out[2])
 
 
 @njit(cache=True)
-def _evaluate(kernel, xs, ys, ss, load, friction, speed, a, b, f11, f22, f23, f33, options, out):
+def _evaluate(code, xs, ys, ss, load, friction, speed, a, b, f11, f22, f23, f33, options, out):
     for i in range(xs.size):
-        fx, fy, mz = kernel(xs[i], ys[i], ss[i], load, friction, speed, a, b, f11, f22, f23, f33, options)
+        fx, fy, mz = law_forces(code, xs[i], ys[i], ss[i], load, friction, speed, a, b, f11, f22, f23, f33,
+                                options)
         out[0, i] = fx
         out[1, i] = fy
         out[2, i] = mz

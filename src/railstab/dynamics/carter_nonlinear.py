@@ -48,7 +48,7 @@ import numpy as np
 from numba import njit
 
 from railstab.creep import CreepLaw, creep_law, kalker_coefficients
-from railstab.creep.laws import STEEL_SHEAR_MODULUS
+from railstab.creep.laws import STEEL_SHEAR_MODULUS, law_forces
 from railstab.errors import RailstabInputError
 from railstab.params import WheelsetParams
 from railstab.params.fields import FieldSpec, resolve_name, validate_fields
@@ -172,7 +172,7 @@ class FlangedWheelset:
                          f11=w.f11, f22=w.f22, f23=w.f23, f33=w.f33, semi_axis_a=a, semi_axis_b=b)
 
     def kernel_arguments(self):
-        """(parameter vector, creep kernel, creep vector, creep options) for the kernels."""
+        """(parameter vector, creep-law code, creep vector, creep options, Delta r table) for the kernels."""
         w = self.wheelset
         params = np.array([w.mass, w.yaw_inertia, w.rolling_radius, w.half_contact_spacing, w.conicity,
                            w.lateral_stiffness, w.yaw_stiffness, self.flange_clearance, self.flange_stiffness])
@@ -180,7 +180,7 @@ class FlangedWheelset:
         creep = np.array([law.normal_force, law.friction, law.semi_axis_a, law.semi_axis_b,
                           law.f11, law.f22, law.f23, law.f33])
         table_y, table_dr = self.delta_r_table()
-        return params, law.kernel, creep, law.options, table_y, table_dr
+        return params, law.code, creep, law.options, table_y, table_dr
 
 
 def _semi_axes(wheelset) -> tuple[float, float]:
@@ -217,16 +217,16 @@ def flange_force(y, clearance, stiffness):
 
 
 @njit(cache=True)
-def rhs_into(x, out, speed, params, law, creep, options, table_y, table_dr):
+def rhs_into(x, out, speed, params, law_code, creep, options, table_y, table_dr):
     """Write x' for x = [y, psi, y', psi'] at forward speed V [m/s] into ``out`` (module docstring)."""
     y, psi, y_dot, psi_dot = x[0], x[1], x[2], x[3]
     r0, l = params[P_R0], params[P_L]
     xi_long = 0.5 * np.interp(y, table_y, table_dr) / r0 + l * psi_dot / speed
     xi_lat = y_dot / speed - psi
-    fx_left, fy_left, _ = law(-xi_long, xi_lat, 0.0, creep[C_LOAD], creep[C_MU], speed, creep[C_A],
-                              creep[C_B], creep[C_F11], creep[C_F22], creep[C_F23], creep[C_F33], options)
-    fx_right, fy_right, _ = law(xi_long, xi_lat, 0.0, creep[C_LOAD], creep[C_MU], speed, creep[C_A],
-                                creep[C_B], creep[C_F11], creep[C_F22], creep[C_F23], creep[C_F33], options)
+    patch = (creep[C_LOAD], creep[C_MU], speed, creep[C_A], creep[C_B],
+             creep[C_F11], creep[C_F22], creep[C_F23], creep[C_F33])
+    fx_left, fy_left, _ = law_forces(law_code, -xi_long, xi_lat, 0.0, *patch, options)
+    fx_right, fy_right, _ = law_forces(law_code, xi_long, xi_lat, 0.0, *patch, options)
     out[0] = y_dot
     out[1] = psi_dot
     out[2] = (fy_left + fy_right - params[P_KY] * y
@@ -235,48 +235,48 @@ def rhs_into(x, out, speed, params, law, creep, options, table_y, table_dr):
 
 
 @njit(cache=True)
-def rhs_kernel(x, speed, params, law, creep, options, table_y, table_dr):
+def rhs_kernel(x, speed, params, law_code, creep, options, table_y, table_dr):
     """x' as a new array (see :func:`rhs_into`)."""
     out = np.empty(4)
-    rhs_into(x, out, speed, params, law, creep, options, table_y, table_dr)
+    rhs_into(x, out, speed, params, law_code, creep, options, table_y, table_dr)
     return out
 
 
 @njit(cache=True)
-def rk4_step(x, work, dt, speed, params, law, creep, options, table_y, table_dr):
+def rk4_step(x, work, dt, speed, params, law_code, creep, options, table_y, table_dr):
     """One classical Runge-Kutta step of :func:`rhs_into`, updating ``x`` in place.
 
     ``work`` is a (5, 4) scratch array (k1..k4 and the stage state): the time
     loops allocate nothing per step.
     """
     k1, k2, k3, k4, stage = work[0], work[1], work[2], work[3], work[4]
-    rhs_into(x, k1, speed, params, law, creep, options, table_y, table_dr)
+    rhs_into(x, k1, speed, params, law_code, creep, options, table_y, table_dr)
     for i in range(4):
         stage[i] = x[i] + 0.5 * dt * k1[i]
-    rhs_into(stage, k2, speed, params, law, creep, options, table_y, table_dr)
+    rhs_into(stage, k2, speed, params, law_code, creep, options, table_y, table_dr)
     for i in range(4):
         stage[i] = x[i] + 0.5 * dt * k2[i]
-    rhs_into(stage, k3, speed, params, law, creep, options, table_y, table_dr)
+    rhs_into(stage, k3, speed, params, law_code, creep, options, table_y, table_dr)
     for i in range(4):
         stage[i] = x[i] + dt * k3[i]
-    rhs_into(stage, k4, speed, params, law, creep, options, table_y, table_dr)
+    rhs_into(stage, k4, speed, params, law_code, creep, options, table_y, table_dr)
     for i in range(4):
         x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
 @njit(cache=True)
-def flow_kernel(x0, duration, steps, speed, params, law, creep, options, table_y, table_dr):
+def flow_kernel(x0, duration, steps, speed, params, law_code, creep, options, table_y, table_dr):
     """x(duration) from x0 with ``steps`` RK4 steps (the flow map of the shooting)."""
     x = x0.copy()
     work = np.empty((5, 4))
     dt = duration / steps
     for _ in range(steps):
-        rk4_step(x, work, dt, speed, params, law, creep, options, table_y, table_dr)
+        rk4_step(x, work, dt, speed, params, law_code, creep, options, table_y, table_dr)
     return x
 
 
 @njit(cache=True)
-def trajectory_kernel(x0, dt, steps, record_every, speed, params, law, creep, options, table_y, table_dr):
+def trajectory_kernel(x0, dt, steps, record_every, speed, params, law_code, creep, options, table_y, table_dr):
     """States every ``record_every`` RK4 steps of size dt; stops early on non-finite states.
 
     Returns the recorded states (rows) and the number of rows filled.
@@ -288,7 +288,7 @@ def trajectory_kernel(x0, dt, steps, record_every, speed, params, law, creep, op
     out[0] = x
     filled = 1
     for k in range(1, steps + 1):
-        rk4_step(x, work, dt, speed, params, law, creep, options, table_y, table_dr)
+        rk4_step(x, work, dt, speed, params, law_code, creep, options, table_y, table_dr)
         if k % record_every == 0:
             out[filled] = x
             filled += 1

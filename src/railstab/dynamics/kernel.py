@@ -54,7 +54,7 @@ from railstab.contact.kernels import layout as L
 from railstab.contact.kernels import source_digest as contact_source_digest
 from railstab.contact.kernels.laws import contact_step
 from railstab.creep.kinematics import creepages_kernel
-from railstab.creep.laws import fastsim_law, linear_law, polach_law, scale_with_load, she_law
+from railstab.creep.laws import law_forces, scale_with_load
 from railstab.dynamics import events as E
 from railstab.dynamics import outputs as O
 from railstab.dynamics.rigid_body import free_rotation_inplace
@@ -110,7 +110,7 @@ M_CPSI = 17         #: yaw suspension damping [N m s/rad]
 M_BUMP_CLEARANCE = 18  #: lateral play before the bump stop acts [m]
 M_BUMP_K = 19       #: bump-stop stiffness beyond the clearance [N/m] (0: none)
 M_TANGENTIAL = 20   #: tangential law: TANGENTIAL_PENALTY or TANGENTIAL_CREEP
-M_CREEP_LAW = 21    #: creep law code (CREEP_*)
+M_CREEP_LAW = 21    #: creep law code (railstab.creep.laws.LAW_*)
 M_MU = 22           #: friction coefficient of the creep law [-]
 M_CREEP_N = 23      #: reference normal force of a, b and the f's [N]
 M_CREEP_A = 24      #: 2 slots: contact-ellipse semi-axes a, b at M_CREEP_N [m]
@@ -126,8 +126,6 @@ MODEL_SIZE = 40
 
 TANGENTIAL_PENALTY = 0  #: Coulomb-penalty law of railstab.contact (the paper's)
 TANGENTIAL_CREEP = 1    #: creep law of railstab.creep at the master-master contact point
-#: Creep-law codes, in the order of railstab.creep.LAWS.
-CREEP_LINEAR, CREEP_SHE, CREEP_POLACH, CREEP_FASTSIM = 0, 1, 2, 3
 
 # --- pair table: one row per contact pair (the ``guess`` argument) -------------
 P_T_WHEEL = 0   #: first guess: wheel profile parameter at y = 0 [m]
@@ -412,15 +410,8 @@ def creep_forces(xi_x, xi_y, spin, normal_force, model):
     if model[M_CREEP_FOLLOWS] > 0.0:
         a, b, f11, f22, f23, f33 = scale_with_load(normal_force, model[M_CREEP_N], a, b, f11, f22, f23, f33)
     options = model[M_CREEP_OPT:M_CREEP_OPT + 4]
-    mu, speed = model[M_MU], model[M_SPEED]
-    code = model[M_CREEP_LAW]
-    if code == CREEP_SHE:
-        return she_law(xi_x, xi_y, spin, normal_force, mu, speed, a, b, f11, f22, f23, f33, options)
-    if code == CREEP_POLACH:
-        return polach_law(xi_x, xi_y, spin, normal_force, mu, speed, a, b, f11, f22, f23, f33, options)
-    if code == CREEP_FASTSIM:
-        return fastsim_law(xi_x, xi_y, spin, normal_force, mu, speed, a, b, f11, f22, f23, f33, options)
-    return linear_law(xi_x, xi_y, spin, normal_force, mu, speed, a, b, f11, f22, f23, f33, options)
+    return law_forces(int(model[M_CREEP_LAW]), xi_x, xi_y, spin, normal_force, model[M_MU], model[M_SPEED],
+                      a, b, f11, f22, f23, f33, options)
 
 
 @njit(cache=True)
