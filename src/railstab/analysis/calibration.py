@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import minimize_scalar
 
+from railstab.dynamics.params import CALIBRATION_PARAMETERS
 from railstab.dynamics.simulation import simulate
 from railstab.dynamics.studies import PAPER_WS04_PENALTY, carter_reference
 from railstab.errors import RailstabInputError
@@ -123,11 +124,6 @@ def _check_window(window, duration):
     if not (0.0 <= t0 < t1 <= duration + 1e-12):
         raise RailstabInputError("window", window, f"0 <= start < end <= duration ({duration:g} s)")
     return t0, t1
-
-
-#: Contact parameters that can be calibrated (positive, searched on a log scale).
-CALIBRATION_PARAMETERS = ("tangential_penalty", "tangential_damping", "normal_penalty",
-                          "friction_coefficient")
 
 
 def calibrate_tangential_penalty(wheelset, nonlinear, target=None, window=None,

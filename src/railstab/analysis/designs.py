@@ -31,8 +31,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy import special, stats
-from scipy.stats import qmc
 
 from railstab.errors import RailstabInputError
 from railstab.params import WHEELSET_FIELDS
@@ -220,6 +218,8 @@ class Distribution:
 
     def frozen(self):
         """The :mod:`scipy.stats` frozen distribution."""
+        from scipy import stats  # scipy.stats takes ~0.5 s to import: only where a sample is drawn
+
         if self.kind == "normal":
             mean, std = self.args
             return stats.norm(loc=mean, scale=std)
@@ -255,6 +255,8 @@ def truncnorm_ppf(u: np.ndarray, mean: float, std: float, low: float, high: floa
     scipy.stats.truncnorm.ppf (tested) about 7x faster; intervals with a mass
     below 1e-200 go to scipy.
     """
+    from scipy import special, stats
+
     a, b = (low - mean) / std, (high - mean) / std
     u = np.asarray(u, dtype=float)
     p_a, q_b = special.ndtr(a), special.ndtr(-b)
@@ -334,6 +336,8 @@ class RandomDesigns:
         dims = len(self.distributions)
         if self.method == "lhs":
             if "lhs" not in self._cache:
+                from scipy.stats import qmc
+
                 sampler = qmc.LatinHypercube(d=dims, seed=np.random.default_rng(self.seed))
                 self._cache["lhs"] = sampler.random(self.samples)
             return self._cache["lhs"][index]

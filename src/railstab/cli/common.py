@@ -6,7 +6,6 @@ import argparse
 import sys
 
 from railstab.errors import RailstabInputError
-from railstab.io import dumps_json
 from railstab.params import Config, load_config
 
 
@@ -30,6 +29,8 @@ def config_from_args(args: argparse.Namespace) -> Config:
 
 def print_json(data) -> None:
     """Print ``data`` as JSON on stdout."""
+    from railstab.io import dumps_json
+
     sys.stdout.write(dumps_json(data))
 
 

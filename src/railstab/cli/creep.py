@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 from railstab.cli.common import parse_positive
-from railstab.creep import LAWS, creep_curves, creep_law, hertz_contact, law_name
+from railstab.creep.names import LAW_NAMES, law_name
 from railstab.creep.curves import DIRECTIONS
 from railstab.errors import RailstabInputError
 from railstab.io import staged_output_dir, write_bytes_atomic, write_json_atomic, write_text_atomic
@@ -18,7 +18,7 @@ def register(subparsers) -> None:
         description="Hertz contact of a wheel (rolling radius, transverse profile radius) on a rail "
         "(head radius); Kalker's coefficients from his Table E.3 unless --f11/--f22 are given.")
     parser.add_argument("--law", action="append", default=None, metavar="LAW",
-                        help=f"creep law, repeatable: {', '.join(LAWS)} (default: all)")
+                        help=f"creep law, repeatable: {', '.join(LAW_NAMES)} (default: all)")
     parser.add_argument("--normal-load", default=str(WheelsetParams().normal_load),
                         help="wheel load N [N] (default: Table 1 N0 = 45371.25 N)")
     parser.add_argument("--friction", default="0.3", help="coefficient of friction mu [-] (default 0.3)")
@@ -69,7 +69,9 @@ def _count(text, option):
 
 
 def run_creep_curve(args) -> int:
-    names = [law_name(n) for n in (args.law or list(LAWS))]
+    from railstab.creep import creep_curves, creep_law, hertz_contact
+
+    names = [law_name(n) for n in (args.law or LAW_NAMES)]
     load = parse_positive(args.normal_load, "--normal-load")
     contact = hertz_contact(
         load, (1.0 / parse_positive(args.wheel_radius, "--wheel-radius"),

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from railstab.report.html import write_report
-
 
 def register(subparsers) -> None:
     report = subparsers.add_parser(
@@ -16,6 +14,8 @@ def register(subparsers) -> None:
 
 
 def run_report(args) -> int:
+    from railstab.report.html import write_report
+
     path = write_report(args.results_dir, args.output)
     print(f"railstab report: wrote {path}")
     return 0

@@ -91,18 +91,17 @@ Units: SI throughout.  Sign: gap > 0 separated; the normal force on A is
 +f_n·n (pushes A away from B).
 """
 
-from railstab.contact.kernels import layout
-from railstab.contact.pair import ContactGeometry, ContactLaw, ContactPair, default_options
-from railstab.contact.profiles import Arc, PlanarCurve, Segment, Spline, circle, tangent_arcs
-from railstab.contact.surfaces import (
-    ExtrusionSurface,
-    RevolutionSurface,
-    SuperEllipseExtrusion,
-    SuperEllipsoid,
-    Surface,
-    check_pose,
-    circular_rail,
-)
+from railstab.lazy import homes_of, lazy_attributes
+
+#: Public attributes by submodule, imported on first use (:mod:`railstab.lazy`).
+_HOMES = homes_of({
+    "kernels.layout": "layout",
+    "pair": "ContactGeometry ContactLaw ContactPair default_options",
+    "profiles": "Arc PlanarCurve Segment Spline circle tangent_arcs",
+    "surfaces": "ExtrusionSurface RevolutionSurface SuperEllipseExtrusion SuperEllipsoid Surface "
+                "check_pose circular_rail",
+})
+__getattr__, __dir__ = lazy_attributes(__name__, _HOMES)
 
 __all__ = [
     "Arc", "ContactGeometry", "ContactLaw", "ContactPair", "ExtrusionSurface", "PlanarCurve",

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from railstab.contact.kernels import layout as L
+from railstab.contact.kernels.layout import TANGENTIAL_GAP_RULES
 from railstab.contact.kernels.curvature import relative_curvatures
 from railstab.contact.kernels.laws import contact_step
 from railstab.contact.kernels.local_problem import solve_local
@@ -72,11 +73,6 @@ def default_options(trust=None, surfaces=(), tol=1e-12, max_iter=50, band=1e-6, 
     o[L.O_FROZEN:L.O_FROZEN + 4] = [float(bool(f)) for f in frozen]
     o[L.O_PREDICT] = float(bool(predict))
     return o
-
-
-#: Names of the tangential-gap updates (module railstab.contact.kernels.laws) and their codes.
-TANGENTIAL_GAP_RULES = {"trapezoidal": L.TANGENT_TRAPEZOIDAL, "end_tangent": L.TANGENT_END_TANGENT,
-                        "chord": L.TANGENT_CHORD}
 
 
 @dataclass(frozen=True)

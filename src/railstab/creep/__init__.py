@@ -21,31 +21,25 @@ Layers
   :func:`creep_law` (choice by name), :func:`creep_curves`.
 """
 
-from railstab.creep.curves import CreepCurves, creep_curves
-from railstab.creep.hertz import HertzContact, hertz_contact, hertz_ellipse_kernel
-from railstab.creep.kalker import (
-    KalkerCoefficients,
-    creep_coefficients_kernel,
-    kalker_coefficients,
-    kalker_coefficients_kernel,
-    kalker_table,
-)
-from railstab.creep.kinematics import creepages_kernel
-from railstab.creep.laws import (
-    LAWS,
-    CreepForces,
-    CreepLaw,
-    creep_law,
-    creep_settings,
-    law_name,
-    scale_with_load,
-)
-from railstab.creep.normal import hertz_normal_force, penalty_normal_force
+from railstab.lazy import homes_of, lazy_attributes
+
+#: Public attributes by submodule, imported on first use (:mod:`railstab.lazy`).
+_HOMES = homes_of({
+    "curves": "CreepCurves creep_curves",
+    "hertz": "HertzContact hertz_contact hertz_ellipse_kernel",
+    "kalker": "KalkerCoefficients creep_coefficients_kernel kalker_coefficients kalker_coefficients_kernel "
+              "kalker_table",
+    "kinematics": "creepages_kernel",
+    "laws": "LAWS CreepForces CreepLaw creep_law creep_settings law_forces scale_with_load",
+    "names": "LAW_NAMES law_name",
+    "normal": "hertz_normal_force penalty_normal_force",
+})
+__getattr__, __dir__ = lazy_attributes(__name__, _HOMES)
 
 __all__ = [
-    "LAWS", "CreepCurves", "CreepForces", "CreepLaw", "HertzContact", "KalkerCoefficients",
+    "LAWS", "LAW_NAMES", "CreepCurves", "CreepForces", "CreepLaw", "HertzContact", "KalkerCoefficients",
     "creep_coefficients_kernel", "creep_curves", "creep_law", "creep_settings", "creepages_kernel",
     "hertz_contact", "hertz_ellipse_kernel", "hertz_normal_force", "kalker_coefficients",
-    "kalker_coefficients_kernel", "kalker_table", "law_name", "penalty_normal_force",
+    "kalker_coefficients_kernel", "kalker_table", "law_forces", "law_name", "penalty_normal_force",
     "scale_with_load",
 ]

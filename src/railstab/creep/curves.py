@@ -6,7 +6,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from railstab.creep.laws import CreepLaw
 from railstab.creep.validation import check_choice, check_number
 from railstab.errors import RailstabInputError
 
@@ -58,6 +57,8 @@ def creep_curves(laws: dict, direction="longitudinal", max_creepage=0.01, points
     points : int
         Number of creepage values (>= 2).
     """
+    from railstab.creep.laws import CreepLaw  # numba: not needed to list the directions
+
     direction = check_choice("direction", direction, DIRECTIONS)
     top = check_number("max_creepage", max_creepage, lower=0.0, lower_open=True)
     if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 2:

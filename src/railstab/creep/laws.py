@@ -27,9 +27,10 @@ from railstab.creep.fastsim import fastsim_flexibilities, fastsim_forces
 from railstab.creep.hertz import HertzContact
 from railstab.creep.kalker import creep_coefficients_kernel, kalker_coefficients
 from railstab.creep.linear import kalker_linear_forces
+from railstab.creep.names import LAW_FASTSIM, LAW_NAMES, LAW_POLACH, LAW_SHE, law_name
 from railstab.creep.polach import polach_forces
 from railstab.creep.shen_hedrick_elkins import she_forces
-from railstab.creep.validation import check_choice, check_number
+from railstab.creep.validation import check_number
 from railstab.errors import RailstabInputError
 
 STEEL_SHEAR_MODULUS = 2.1e11 / (2.0 * 1.3)  # G = E/(2(1+nu)), E = 210 GPa, nu = 0.3 [Pa]
@@ -86,16 +87,8 @@ def scale_with_load(normal_force, reference_force, semi_axis_a, semi_axis_b, f11
             f23 * r**3, f33 * r**4)
 
 
-#: Integer codes of the laws for compiled callers (:func:`law_forces`), in the order of :data:`LAWS`.
-LAW_LINEAR, LAW_SHE, LAW_POLACH, LAW_FASTSIM = 0, 1, 2, 3
-
-#: Law name -> (kernel, needs the ellipse semi-axes); the position is the law code.
-LAWS = {
-    "linear": (linear_law, False),
-    "shen_hedrick_elkins": (she_law, False),
-    "polach": (polach_law, True),
-    "fastsim": (fastsim_law, True),
-}
+#: Law name -> (kernel, needs the ellipse semi-axes), in the order of the law codes.
+LAWS = dict(zip(LAW_NAMES, ((linear_law, False), (she_law, False), (polach_law, True), (fastsim_law, True))))
 
 
 @njit(cache=True)
@@ -119,7 +112,6 @@ def law_forces(code, xi_x, xi_y, spin, normal_force, friction, speed, semi_axis_
                            f11, f22, f23, f33, options)
     return linear_law(xi_x, xi_y, spin, normal_force, friction, speed, semi_axis_a, semi_axis_b,
                       f11, f22, f23, f33, options)
-ALIASES = {"kalker": "linear", "kalker_linear": "linear", "she": "shen_hedrick_elkins"}
 
 
 @dataclass(frozen=True)
@@ -173,7 +165,7 @@ class CreepLaw:
     @property
     def code(self) -> int:
         """The law's integer code for :func:`law_forces` (``LAW_*``)."""
-        return list(LAWS).index(self.name)
+        return LAW_NAMES.index(self.name)
 
     def forces(self, xi_x, xi_y=0.0, spin=0.0, *, normal_force=None, speed=1.0) -> CreepForces:
         """Forces on the wheel for creepages (scalars or arrays, broadcast).
@@ -212,13 +204,6 @@ def _evaluate(code, xs, ys, ss, load, friction, speed, a, b, f11, f22, f23, f33,
         out[0, i] = fx
         out[1, i] = fy
         out[2, i] = mz
-
-
-def law_name(name) -> str:
-    """The canonical law name for ``name`` or an alias, else an input error."""
-    key = str(name).strip().lower().replace("-", "_")
-    key = ALIASES.get(key, key)
-    return check_choice("creep_law", key, list(LAWS))
 
 
 def creep_law(name="polach", *, normal_force, friction=0.3, contact: HertzContact | None = None,

@@ -29,25 +29,17 @@ the wheel's contact point; suspension to a frame moving at V: the wheelset's
 k_y, k_psi plus ``lateral_damping``, ``yaw_damping`` and a lateral bump stop.
 """
 
-from railstab.dynamics.metrics import ResponseMetrics, response_metrics
-from railstab.dynamics.params import NONLINEAR_FIELDS, NonlinearParams, nonlinear_params_from_config
-from railstab.dynamics.simulation import (
-    NonlinearResult,
-    StaticEquilibrium,
-    build_model,
-    simulate,
-    static_equilibrium,
-)
-from railstab.dynamics.studies import (
-    PAPER_WS04_PENALTY,
-    WS_MODELS,
-    ConvergenceStudy,
-    WSRuns,
-    carter_reference,
-    convergence_study,
-    run_ws_models,
-    ws_model,
-)
+from railstab.lazy import homes_of, lazy_attributes
+
+#: Public attributes by submodule, imported on first use (:mod:`railstab.lazy`).
+_HOMES = homes_of({
+    "metrics": "ResponseMetrics response_metrics",
+    "params": "NONLINEAR_FIELDS NonlinearParams nonlinear_params_from_config",
+    "simulation": "NonlinearResult StaticEquilibrium build_model simulate static_equilibrium",
+    "studies": "PAPER_WS04_PENALTY WS_MODELS ConvergenceStudy WSRuns carter_reference "
+               "convergence_study run_ws_models ws_model",
+})
+__getattr__, __dir__ = lazy_attributes(__name__, _HOMES)
 
 __all__ = [
     "ConvergenceStudy", "NONLINEAR_FIELDS", "NonlinearParams", "NonlinearResult", "PAPER_WS04_PENALTY",

@@ -25,7 +25,8 @@ import dataclasses
 import math
 from dataclasses import dataclass, fields
 
-from railstab.contact.pair import TANGENTIAL_GAP_RULES
+from railstab.contact.kernels.layout import TANGENTIAL_GAP_RULES
+from railstab.creep.names import LAW_NAMES
 from railstab.errors import RailstabInputError
 from railstab.params.fields import FieldSpec, resolve_name, validate_fields
 
@@ -39,10 +40,14 @@ TANGENTIAL_GAP_UPDATES = tuple(TANGENTIAL_GAP_RULES)
 #: (railstab.contact) or a creep law of railstab.creep on the contact-point creepages.
 TANGENTIAL_LAWS = ("coulomb_penalty", "creep")
 #: Creep laws (railstab.creep.LAWS), in the order of the kernel's law codes.
-CREEP_LAWS = ("linear", "shen_hedrick_elkins", "polach", "fastsim")
+CREEP_LAWS = LAW_NAMES
 #: Creep coefficients: the wheelset's f11..f33 ("user", Carter's setting, constant)
 #: or Kalker's from the Hertz ellipse of the contact curvatures ("hertz", follow the load).
 CREEP_COEFFICIENTS = ("user", "hertz")
+#: Contact parameters that can be calibrated (positive, searched on a log scale;
+#: :mod:`railstab.analysis.calibration`).
+CALIBRATION_PARAMETERS = ("tangential_penalty", "tangential_damping", "normal_penalty",
+                          "friction_coefficient")
 
 #: Events that may end a run (``stop_on``); solver failure and NaN always end it.
 STOPPABLE_EVENTS = ("loss_of_contact", "flange_contact", "derailment")

@@ -10,27 +10,18 @@
   steady curving.
 """
 
-from railstab.linear.batch import critical_speed_batch
-from railstab.linear.carter import MODELS, carter_matrices, carter_terms, curve_forcing
-from railstab.linear.response import (
-    LinearResponse,
-    envelope_fit,
-    linear_response,
-    steady_curving,
-)
-from railstab.linear.stability import (
-    METHODS,
-    CriticalSpeedResult,
-    EigenResult,
-    classify,
-    critical_speed,
-    eigen_analysis,
-    klingel_wavelength,
-    max_real_part,
-    scan_crossings,
-    wheelset_state_matrix,
-)
-from railstab.linear.state import linear_rhs, state_matrix
+from railstab.lazy import homes_of, lazy_attributes
+
+#: Public attributes by submodule, imported on first use (:mod:`railstab.lazy`).
+_HOMES = homes_of({
+    "batch": "critical_speed_batch",
+    "carter": "MODELS carter_matrices carter_terms curve_forcing",
+    "response": "LinearResponse envelope_fit linear_response steady_curving",
+    "stability": "METHODS CriticalSpeedResult EigenResult classify critical_speed eigen_analysis "
+                 "klingel_wavelength max_real_part scan_crossings wheelset_state_matrix",
+    "state": "linear_rhs state_matrix",
+})
+__getattr__, __dir__ = lazy_attributes(__name__, _HOMES)
 
 __all__ = [
     "METHODS", "MODELS", "CriticalSpeedResult", "EigenResult", "LinearResponse",

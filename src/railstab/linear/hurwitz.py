@@ -16,10 +16,11 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
-from scipy.signal import convolve2d
 
 
 def _poly2_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    from scipy.signal import convolve2d  # here: scipy.signal takes ~1 s to import, most commands never get here
+
     return convolve2d(a, b)
 
 

@@ -13,9 +13,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
-from scipy.linalg import expm
-from scipy.signal import find_peaks
 
 from railstab.errors import RailstabInputError
 from railstab.linear.carter import carter_matrices
@@ -117,6 +114,8 @@ def exact_response(a: np.ndarray, b: np.ndarray, x0: np.ndarray, time: np.ndarra
         coefficients = np.linalg.solve(vectors, deviation)
         modal = np.exp(np.outer(time, eigenvalues)) * coefficients
         return (modal @ vectors.T).real + particular
+    from scipy.linalg import expm  # scipy is imported where needed: it slows every command's start
+
     return np.array([expm(a * t) @ deviation for t in time]) + particular
 
 
@@ -148,6 +147,8 @@ def linear_response(wheelset, speed: float, x0=None, duration: float = 5.0, step
     if method == "exact":
         states = exact_response(a, b, x0, time)
     else:
+        from scipy.integrate import solve_ivp
+
         solution = solve_ivp(linear_rhs, (0.0, time[-1]), x0, method="DOP853", t_eval=time,
                              args=(a, b), rtol=rtol, atol=atol)
         states = solution.y.T
@@ -175,6 +176,8 @@ def envelope_fit(time: np.ndarray, signal: np.ndarray, skip: float = 0.0) -> Env
     RailstabInputError
         Fewer than three positive maxima after ``skip`` (no oscillation to fit).
     """
+    from scipy.signal import find_peaks
+
     peaks, _ = find_peaks(signal)
     peaks = peaks[(time[peaks] >= skip) & (signal[peaks] > 0)]
     if peaks.size < 3:

@@ -26,7 +26,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import brentq
 
 from railstab.errors import RailstabInputError
 from railstab.linear import hurwitz
@@ -307,6 +306,8 @@ def scan_crossings(wheelset, speed_min: float, speed_max: float, points: int = 2
     grid = np.geomspace(speed_min, speed_max, int(points))
     growth = np.array([max_real_part(wheelset, v, model) for v in grid])
     evaluations = grid.size
+    from scipy.optimize import brentq  # here: the closed form (the default) needs no scipy.optimize
+
     crossings = []
     for i in np.flatnonzero(np.sign(growth[:-1]) != np.sign(growth[1:])):
         calls = [0]

@@ -24,29 +24,21 @@
 Frames: x forward, y lateral (left), z up; profile coordinates: field side positive.
 """
 
-from railstab.profiles import kernels
-from railstab.profiles.conicity import (
-    METHODS,
-    ConicityCurve,
-    conicity_curve,
-    critical_speed_curve,
-    equivalent_conicity,
-    harmonic_conicity,
-    integration_conicity,
-    linear_parameters,
-)
-from railstab.profiles.elastic import ElasticContactGeometry, elastic_contact_geometry, elastic_contact_table
-from railstab.profiles.geometry import ContactGeometry, ContactTable, contact_geometry
-from railstab.profiles.profile import Profile, read_profile_csv, smooth_profile, write_profile_csv
-from railstab.profiles.settings import load_profile, track_from_config
-from railstab.profiles.standard import (
-    conical_wheel_profile,
-    knife_edge_rail_profile,
-    rail_60e1_profile,
-    s1002_height,
-    s1002_profile,
-)
-from railstab.profiles.track import WheelsetTrack
+from railstab.lazy import homes_of, lazy_attributes
+
+#: Public attributes by submodule, imported on first use (:mod:`railstab.lazy`).
+_HOMES = homes_of({
+    "kernels": "kernels",
+    "conicity": "METHODS ConicityCurve conicity_curve critical_speed_curve equivalent_conicity "
+                "harmonic_conicity integration_conicity linear_parameters",
+    "elastic": "ElasticContactGeometry elastic_contact_geometry elastic_contact_table",
+    "geometry": "ContactGeometry ContactTable contact_geometry",
+    "profile": "Profile read_profile_csv smooth_profile write_profile_csv",
+    "settings": "load_profile track_from_config",
+    "standard": "conical_wheel_profile knife_edge_rail_profile rail_60e1_profile s1002_height s1002_profile",
+    "track": "WheelsetTrack",
+})
+__getattr__, __dir__ = lazy_attributes(__name__, _HOMES)
 
 __all__ = [
     "METHODS", "ConicityCurve", "ContactGeometry", "ContactTable", "ElasticContactGeometry", "Profile",

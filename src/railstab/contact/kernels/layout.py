@@ -78,6 +78,9 @@ LAW_SIZE = 10
 TANGENT_END_TANGENT = 0  #: previous material points to first order, tangents at the step end (first order in dt)
 TANGENT_CHORD = 1        #: GIRAFFE's chord Γ_A(ζ_old) - Γ_B(θ_old) (as in the paper)
 TANGENT_TRAPEZOIDAL = 2  #: the same with the tangents averaged over the step (second order in dt; default)
+#: Names of the tangential-gap updates (``ContactLaw.tangential_gap``) and their codes.
+TANGENTIAL_GAP_RULES = {"trapezoidal": TANGENT_TRAPEZOIDAL, "end_tangent": TANGENT_END_TANGENT,
+                        "chord": TANGENT_CHORD}
 
 NORMAL_LINEAR = 0
 NORMAL_BARRIER = 1
