@@ -1,11 +1,12 @@
-"""Discard a package's numba cache when a kernel it inlines has changed.
+"""numba's on-disk cache: discard it when an inlined kernel changed; tell when it is cold.
 
 numba's ``cache=True`` checks only the source file of the cached function, not
 the files of the compiled functions it calls, so an edit in a callee (the contact
 kernels inlined by the wheelset time loop, say) would keep running stale machine
 code from the cache.  A stamp of all the relevant sources, stored beside the
 cache, says when to throw the cache away.  Read-only installations keep numba's
-own checks.
+own checks.  :func:`is_cached` says whether a kernel's first call will compile
+(for a notice before a long silent compilation).
 """
 
 from __future__ import annotations
@@ -35,3 +36,17 @@ def refresh_cache(package_dir: Path, name: str, digest: str) -> None:
         stamp.write_text(digest)
     except OSError:  # read-only installation: numba's own checks remain
         pass
+
+
+def is_cached(dispatcher) -> bool:
+    """Whether numba's on-disk cache holds machine code of ``dispatcher`` for its current source.
+
+    Reads the cache index the way numba does (the source file's stamp included),
+    without loading or compiling anything: a cheap test of whether the first call
+    will compile.  It relies on numba internals, so anything unexpected counts as
+    cached (the caller only skips a notice).
+    """
+    try:
+        return bool(dispatcher._cache._cache_file._load_index())
+    except Exception:  # noqa: BLE001 - a notice is not worth a failure
+        return True

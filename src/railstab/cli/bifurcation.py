@@ -5,9 +5,8 @@ from __future__ import annotations
 import dataclasses
 import sys
 
-from railstab.analysis.nonlinear_critical_speed import bifurcation_diagram, bifurcation_inputs
 from railstab.cli.common import add_config_arguments, config_from_args, print_json
-from railstab.creep import LAWS
+from railstab.creep.names import LAW_NAMES
 from railstab.errors import RailstabInputError
 
 
@@ -20,10 +19,10 @@ def register(subparsers) -> None:
                         help="speed range and ramp-down step [m/s] (default 40:90:1, or the [bifurcation] table)")
     parser.add_argument("--method", choices=("both", "continuation"), default="both",
                         help="'both' (default): continuation and the ramp-down check; 'continuation' alone")
-    parser.add_argument("--creep-law", choices=sorted(LAWS), default=None, help="creep law (default SHE)")
+    parser.add_argument("--creep-law", choices=sorted(LAW_NAMES), default=None, help="creep law (default SHE)")
     parser.add_argument("--out", default="railstab-out", help="output folder (default ./railstab-out)")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
-    parser.add_argument("--quiet", action="store_true", help="no progress bars")
+    parser.add_argument("--quiet", action="store_true", help="no progress bars or notices on stderr")
     parser.set_defaults(func=run_bifurcation)
 
 
@@ -40,6 +39,10 @@ def parse_speeds(text: str) -> tuple[float, float, float]:
 
 
 def run_bifurcation(args) -> int:
+    from railstab.analysis.main_job import BIFURCATION_COMPILE_TIME, announce_compilation
+    from railstab.analysis.nonlinear_critical_speed import bifurcation_diagram, bifurcation_inputs
+    from railstab.dynamics.carter_nonlinear import flow_kernel
+
     config = config_from_args(args)
     model, settings = bifurcation_inputs(config)
     if args.creep_law:
@@ -48,6 +51,7 @@ def run_bifurcation(args) -> int:
         low, high, step = parse_speeds(args.speeds)
         settings = dataclasses.replace(settings, speed_min=low, speed_max=high, speed_step=step)
     methods = {"both": ("continuation", "ramp-down"), "continuation": ("continuation",)}[args.method]
+    announce_compilation(flow_kernel, not args.quiet, BIFURCATION_COMPILE_TIME)
     result = bifurcation_diagram(model, settings, methods, progress=not args.quiet and sys.stderr.isatty())
     from railstab.report.bifurcation_outputs import write_bifurcation_section
     from railstab.report.results_folder import write_results_folder

@@ -5,9 +5,7 @@ from __future__ import annotations
 import dataclasses
 import importlib
 import math
-import sys
 
-from railstab.analysis.linear_study import run_linear_study
 from railstab.cli.common import add_config_arguments, config_from_args, parse_positive, print_json
 from railstab.io import staged_output_dir, write_csv_atomic, write_json_atomic
 from railstab.linear import METHODS, MODELS, critical_speed, eigen_analysis, linear_response
@@ -30,7 +28,7 @@ def register(subparsers) -> None:
     analyze.add_argument("--skip-ws", action="store_true",
                          help="skip the nonlinear 3D models WS01-WS04 (about 10 s, plus ~50 s of "
                               "compilation on the first run)")
-    analyze.add_argument("--quiet", action="store_true", help="no progress bars")
+    analyze.add_argument("--quiet", action="store_true", help="no progress bars or phase lines on stderr")
     analyze.set_defaults(func=run_analyze)
 
     crit = subparsers.add_parser("critical-speed", help="critical speed by Lyapunov's first method")
@@ -69,85 +67,22 @@ def register(subparsers) -> None:
         module.register_simulate(simulate_sub)
 
 
-def _fmt_speed(speed: float) -> str:
-    return f"{speed:.4f} m/s ({speed * 3.6:.2f} km/h)"
-
-
-def _nonlinear_critical_speed(config, progress: bool):
-    """The bifurcation analysis of ``analyze``: (result, None) or (None, why it did not run)."""
-    from railstab.analysis.bifurcation import NoHopfPoint
-    from railstab.analysis.nonlinear_critical_speed import bifurcation_diagram, bifurcation_inputs
-
-    model, settings = bifurcation_inputs(config)  # a bad [bifurcation] table is an input error
-    try:
-        return bifurcation_diagram(model, settings, progress=progress), None
-    except NoHopfPoint as exc:
-        return None, exc.allowed
-
-
 def run_analyze(args) -> int:
+    from railstab.analysis.main_job import analyze, header_line
+
     config = config_from_args(args)
-    study = run_linear_study(config)
-    figures = not args.no_figures
-    from railstab.report.linear_outputs import write_linear_section
-    from railstab.report.results_folder import write_results_folder
-
-    sections = {"linear": lambda folder: write_linear_section(study, folder, figures)}
-    bifurcation, skipped = None, "skipped (--skip-nonlinear)"
-    if not args.skip_nonlinear:
-        bifurcation, skipped = _nonlinear_critical_speed(config, not args.quiet and sys.stderr.isatty())
-    if bifurcation is not None:
-        from railstab.report.bifurcation_outputs import write_bifurcation_section
-
-        sections["bifurcation"] = lambda folder: write_bifurcation_section(bifurcation, folder, figures)
-    ws_runs = None
-    if not (args.skip_nonlinear or args.skip_ws):
-        from railstab.dynamics.studies import run_ws_models
-        from railstab.report.nonlinear_outputs import write_nonlinear_section
-
-        ws_runs = run_ws_models(config, progress=not args.quiet and sys.stderr.isatty())
-        sections["nonlinear"] = lambda folder: write_nonlinear_section(ws_runs, folder, figures)
-    files = write_results_folder(args.out, config, sections)
-    print(f"railstab analyze: {config.wheelset.name} ({config.source})")
-    if study.critical:
-        best = study.critical["closed-form"]
-        print(f"  critical speed       {_fmt_speed(best.speed)}  [closed form]")
-        for method, result in study.critical.items():
-            if method != "closed-form":
-                print(f"    by {method:<16s} {_fmt_speed(result.speed)}  ({result.evaluations} eigen evaluations)")
-        print(f"  hunting frequency    {best.frequency:.4f} Hz, wavelength {best.wavelength:.3f} m "
-              f"(Klingel {best.klingel_wavelength:.3f} m)")
-        for note in study.notes:
-            if note.startswith(("brent:", "sweep:")):
-                print(f"    note: {note}")
-    else:
-        print(f"  no critical speed: {study.no_critical_speed}")
-    for row in study.summary()["responses"]:
-        growth = row["measured_growth_rate_1_s"]
-        growth_text = f", envelope growth {growth:+.4g} 1/s" if growth is not None else ""
-        print(f"  V = {row['speed_m_s']:g} m/s: {row['classification']}, max Re λ = "
-              f"{row['max_real_part_1_s']:+.4g} 1/s{growth_text}")
-    if bifurcation is not None:
-        vnl = bifurcation.nonlinear_critical_speed
-        bound = "≤ " if bifurcation.critical_speed_is_upper_bound else ""
-        print(f"  nonlinear critical speed {bound}{_fmt_speed(vnl)}  [flanged wheelset, "
-              f"{bifurcation.model.creep_law_name} creep; ramp-down: {bifurcation.ramp.describe()}]")
-        if bifurcation.critical_speed_note:
-            print(f"    {bifurcation.critical_speed_note}")
-    else:
-        print(f"  nonlinear critical speed: not computed: {skipped}")
-    if ws_runs is not None:
-        for model, result in ws_runs.results.items():
-            m = result.metrics()
-            print(f"  {model} (eps_T = {result.nonlinear.tangential_penalty:.3g} N/m): {result.status.value}, "
-                  f"growth {m.growth_rate:+.4f} 1/s, period {m.period:.4f} s "
-                  f"(dt = {result.nonlinear.time_step:g} s)")
+    print(header_line(config), flush=True)
+    result = analyze(config, skip_nonlinear=args.skip_nonlinear, skip_ws=args.skip_ws, progress=not args.quiet)
+    files = result.write(args.out, figures=not args.no_figures, progress=not args.quiet)
+    print(result.summary(header=False))
     count = sum(len(v) for v in files.values())
     print(f"  wrote {count} files to {args.out}/ (results.json, CSV, PNG, report.html)")
     return 0
 
 
 def run_critical_speed(args) -> int:
+    from railstab.analysis.main_job import format_speed
+
     config = config_from_args(args)
     s = config.analysis
     result = critical_speed(config.wheelset, method=args.method, model=args.model, speed_min=s.speed_min,
@@ -155,12 +90,12 @@ def run_critical_speed(args) -> int:
     if args.json:
         print_json(result.to_dict())
         return 0
-    print(f"critical speed  {_fmt_speed(result.speed)}  [{result.method}, model {args.model}]")
+    print(f"critical speed  {format_speed(result.speed)}  [{result.method}, model {args.model}]")
     print(f"hunting         {result.frequency:.4f} Hz, wavelength {result.wavelength:.3f} m "
           f"(Klingel {result.klingel_wavelength:.3f} m)")
     others = [c for c in result.crossings if not math.isclose(c.speed, result.speed)]
     for crossing in others:
-        print(f"also            {crossing.direction} crossing at {_fmt_speed(crossing.speed)}")
+        print(f"also            {crossing.direction} crossing at {format_speed(crossing.speed)}")
     return 0
 
 

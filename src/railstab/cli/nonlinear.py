@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from railstab.cli.common import config_from_args, parse_positive
-from railstab.analysis.calibration import CALIBRATION_PARAMETERS
 from railstab.dynamics.params import (
+    CALIBRATION_PARAMETERS,
     CREEP_COEFFICIENTS,
     CREEP_LAWS,
     STOPPABLE_EVENTS,
@@ -114,8 +114,11 @@ def _params(config, args, continue_on=()):
 
 def _simulate(config, params, args):
     """The conical model, or with a ``[profiles]`` table the real profiles (railstab.profiles.nonlinear)."""
+    from railstab.analysis.main_job import announce_compilation
+    from railstab.dynamics.kernel import run_steps
     from railstab.dynamics.simulation import simulate
 
+    announce_compilation(run_steps, not args.quiet)
     if "profiles" not in config.extra:
         return simulate(config.wheelset, params, progress=not args.quiet)
     from railstab.profiles.nonlinear import simulate_profiled

@@ -1,0 +1,258 @@
+"""The main job of railstab (``railstab analyze``) as one library call.
+
+:func:`analyze` runs, for one configuration, the linear study (critical speed by
+each method, eigen loci, time responses), the nonlinear critical speed from the
+bifurcation diagram of the flanged wheelset, and the paper's nonlinear 3D models
+WS01-WS04 with Carter's reference, and returns an :class:`AnalysisResult`:
+``.summary()`` is the text ``railstab analyze`` prints, ``.to_dict()`` the
+numbers, ``.write(out_dir)`` the results folder (``results.json``, CSV, PNG,
+``report.html``).
+
+With ``progress=True`` each phase is announced on stderr as it starts (one plain
+line, so a pipe or a CI log shows it too), with a notice when numba's cache of
+the phase's kernels is cold and they will be compiled first; progress bars are
+added only when stderr is a terminal.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+from railstab.params import Config, load_config
+
+#: Phase lines of :func:`analyze` (stderr, in this order).
+LINEAR_PHASE = "linear analysis…"
+BIFURCATION_PHASE = "nonlinear critical speed (bifurcation)…"
+WS_PHASE = "3D models WS01–WS04…"
+WRITE_PHASE = "writing the results folder (tables, figures, report.html)…"
+#: Start of the notice before numba compiles a phase's kernels (cold cache); the
+#: estimates are from a 2-core machine.
+COMPILING_NOTICE = "compiling kernels (once"
+#: How long the bifurcation kernels take to compile (the 3D kernels: the default estimate).
+BIFURCATION_COMPILE_TIME = "~20 s"
+
+
+@dataclass(frozen=True)
+class AnalysisResult:
+    """Everything the main job computed for one configuration.
+
+    Attributes
+    ----------
+    config : Config
+        The inputs.
+    linear : LinearStudy
+        Critical speed (per method), eigen loci and time responses.
+    bifurcation : BifurcationResult or None
+        The nonlinear critical speed of the flanged wheelset (None when not computed).
+    bifurcation_skipped : str
+        Why ``bifurcation`` is None ("" when it was computed).
+    ws_runs : WSRuns or None
+        The 3D models WS01-WS04 and Carter's reference (None when skipped).
+    """
+
+    config: Config
+    linear: object
+    bifurcation: object = None
+    bifurcation_skipped: str = ""
+    ws_runs: object = None
+
+    def header(self) -> str:
+        """The first line of ``railstab analyze``: the wheelset and where its config came from."""
+        return header_line(self.config)
+
+    def summary(self, header: bool = True) -> str:
+        """The result lines ``railstab analyze`` prints (speeds in m/s and km/h, rates in 1/s)."""
+        lines = [self.header()] if header else []
+        lines += _linear_lines(self.linear)
+        lines += _bifurcation_lines(self.bifurcation, self.bifurcation_skipped)
+        if self.ws_runs is not None:
+            lines += _ws_lines(self.ws_runs)
+        return "\n".join(lines)
+
+    def to_dict(self) -> dict:
+        """The numbers (SI units, km/h where named): ``linear``, ``bifurcation``, ``nonlinear``."""
+        out = {"config": self.config.to_dict(), "linear": self.linear.summary()}
+        if self.bifurcation is not None:
+            out["bifurcation"] = self.bifurcation.to_dict()
+        else:
+            out["bifurcation_skipped"] = self.bifurcation_skipped
+        if self.ws_runs is not None:
+            out["nonlinear"] = self.ws_runs.summary()
+        return out
+
+    def write(self, out_dir, figures: bool = True, progress: bool = False) -> dict:
+        """Write the results folder ``out_dir``: every section, ``results.json``, ``report.html``.
+
+        Parameters
+        ----------
+        out_dir : path
+            The results folder (see :func:`railstab.report.results_folder.write_results_folder`).
+        figures : bool
+            Also draw the PNG figures.
+        progress : bool
+            Announce the writing on stderr (it takes seconds with the figures).
+
+        Returns
+        -------
+        dict
+            ``{kind: [file names]}`` of everything written.
+        """
+        from railstab.report.linear_outputs import write_linear_section
+        from railstab.report.results_folder import write_results_folder
+
+        sections = {"linear": lambda folder: write_linear_section(self.linear, folder, figures)}
+        if self.bifurcation is not None:
+            from railstab.report.bifurcation_outputs import write_bifurcation_section
+
+            sections["bifurcation"] = lambda folder: write_bifurcation_section(self.bifurcation, folder, figures)
+        if self.ws_runs is not None:
+            from railstab.report.nonlinear_outputs import write_nonlinear_section
+
+            sections["nonlinear"] = lambda folder: write_nonlinear_section(self.ws_runs, folder, figures)
+        announce(WRITE_PHASE, progress)
+        return write_results_folder(Path(out_dir), self.config, sections)
+
+
+def header_line(config: Config) -> str:
+    """``railstab analyze: <wheelset> (<config source>)``."""
+    return f"railstab analyze: {config.wheelset.name} ({config.source})"
+
+
+def analyze(config="table1", *, overrides=(), skip_nonlinear: bool = False, skip_ws: bool = False,
+            progress: bool = False) -> AnalysisResult:
+    """The main job: linear study, nonlinear critical speed and the 3D models WS01-WS04.
+
+    Parameters
+    ----------
+    config : str, path or Config
+        A preset name (``railstab presets``), a TOML file, or a loaded config.
+    overrides : sequence of str
+        ``key=value`` field overrides, as ``railstab analyze --set`` (symbols accepted).
+    skip_nonlinear : bool
+        Linear study only (no bifurcation, no 3D models).
+    skip_ws : bool
+        Leave out the 3D models WS01-WS04 (about 10 s warm).
+    progress : bool
+        Announce each phase on stderr; progress bars when stderr is a terminal.
+
+    Returns
+    -------
+    AnalysisResult
+
+    Raises
+    ------
+    RailstabInputError
+        For a bad config, override or ``[bifurcation]``/``[nonlinear]`` table.
+    """
+    config = config if isinstance(config, Config) else load_config(config)
+    config = config.with_overrides(list(overrides)) if overrides else config
+    bars = progress and sys.stderr.isatty()
+    from railstab.analysis.linear_study import run_linear_study
+
+    announce(LINEAR_PHASE, progress)
+    # a bad [bifurcation] table is an input error before anything is computed
+    bifurcation_inputs = None if skip_nonlinear else _bifurcation_inputs(config)
+    study = run_linear_study(config)
+    if skip_nonlinear:
+        return AnalysisResult(config, study, bifurcation_skipped="skipped (--skip-nonlinear)")
+    bifurcation, skipped = _nonlinear_critical_speed(*bifurcation_inputs, progress, bars)
+    ws_runs = None if skip_ws else _ws_models(config, progress, bars)
+    return AnalysisResult(config, study, bifurcation, skipped, ws_runs)
+
+
+def announce(line: str, enabled: bool = True) -> None:
+    """One phase line on stderr, flushed at once (a pipe or a CI log shows it as it happens)."""
+    if enabled:
+        print(line, file=sys.stderr, flush=True)
+
+
+def announce_compilation(kernel, enabled: bool = True, estimate: str = "1–2 min") -> None:
+    """'compiling kernels (once, <estimate>)…' when numba's cache of ``kernel`` is cold.
+
+    ``kernel`` is the compiled entry point of the work that follows; its first
+    call compiles it and everything it calls.
+    """
+    from railstab.numba_cache import is_cached
+
+    if enabled and not is_cached(kernel):
+        announce(f"{COMPILING_NOTICE}, {estimate})…")
+
+
+def _bifurcation_inputs(config):
+    from railstab.analysis.nonlinear_critical_speed import bifurcation_inputs
+
+    return bifurcation_inputs(config)
+
+
+def _nonlinear_critical_speed(model, settings, progress: bool, bars: bool):
+    """The bifurcation analysis: (result, "") or (None, why it did not run)."""
+    from railstab.analysis.bifurcation import NoHopfPoint
+    from railstab.analysis.nonlinear_critical_speed import bifurcation_diagram
+    from railstab.dynamics import carter_nonlinear
+
+    announce(BIFURCATION_PHASE, progress)
+    announce_compilation(carter_nonlinear.flow_kernel, progress, BIFURCATION_COMPILE_TIME)
+    try:
+        return bifurcation_diagram(model, settings, progress=bars), ""
+    except NoHopfPoint as exc:
+        return None, exc.allowed
+
+
+def _ws_models(config, progress: bool, bars: bool):
+    from railstab.dynamics import kernel
+    from railstab.dynamics.studies import run_ws_models
+
+    announce(WS_PHASE, progress)
+    announce_compilation(kernel.run_steps, progress)
+    return run_ws_models(config, progress=bars)
+
+
+def format_speed(speed: float) -> str:
+    """'74.2595 m/s (267.33 km/h)'."""
+    return f"{speed:.4f} m/s ({speed * 3.6:.2f} km/h)"
+
+
+def _linear_lines(study) -> list[str]:
+    lines = []
+    if study.critical:
+        best = study.critical["closed-form"]
+        lines.append(f"  critical speed       {format_speed(best.speed)}  [closed form]")
+        for method, result in study.critical.items():
+            if method != "closed-form":
+                lines.append(f"    by {method:<16s} {format_speed(result.speed)}  "
+                             f"({result.evaluations} eigen evaluations)")
+        lines.append(f"  hunting frequency    {best.frequency:.4f} Hz, wavelength {best.wavelength:.3f} m "
+                     f"(Klingel {best.klingel_wavelength:.3f} m)")
+        lines += [f"    note: {note}" for note in study.notes if note.startswith(("brent:", "sweep:"))]
+    else:
+        lines.append(f"  no critical speed: {study.no_critical_speed}")
+    for row in study.summary()["responses"]:
+        growth = row["measured_growth_rate_1_s"]
+        growth_text = f", envelope growth {growth:+.4g} 1/s" if growth is not None else ""
+        lines.append(f"  V = {row['speed_m_s']:g} m/s: {row['classification']}, max Re λ = "
+                     f"{row['max_real_part_1_s']:+.4g} 1/s{growth_text}")
+    return lines
+
+
+def _bifurcation_lines(bifurcation, skipped: str) -> list[str]:
+    if bifurcation is None:
+        return [f"  nonlinear critical speed: not computed: {skipped}"]
+    bound = "≤ " if bifurcation.critical_speed_is_upper_bound else ""
+    lines = [f"  nonlinear critical speed {bound}{format_speed(bifurcation.nonlinear_critical_speed)}  "
+             f"[flanged wheelset, {bifurcation.model.creep_law_name} creep; "
+             f"ramp-down: {bifurcation.ramp.describe()}]"]
+    if bifurcation.critical_speed_note:
+        lines.append(f"    {bifurcation.critical_speed_note}")
+    return lines
+
+
+def _ws_lines(ws_runs) -> list[str]:
+    lines = []
+    for model, result in ws_runs.results.items():
+        m = result.metrics()
+        lines.append(f"  {model} (eps_T = {result.nonlinear.tangential_penalty:.3g} N/m): {result.status.value}, "
+                     f"growth {m.growth_rate:+.4f} 1/s, period {m.period:.4f} s "
+                     f"(dt = {result.nonlinear.time_step:g} s)")
+    return lines
