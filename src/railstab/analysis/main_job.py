@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import sys
 from dataclasses import dataclass
-from pathlib import Path
 
 from railstab.params import Config, load_config
 
@@ -112,7 +111,7 @@ class AnalysisResult:
 
             sections["nonlinear"] = lambda folder: write_nonlinear_section(self.ws_runs, folder, figures)
         announce(WRITE_PHASE, progress)
-        return write_results_folder(Path(out_dir), self.config, sections)
+        return write_results_folder(out_dir, self.config, sections)
 
 
 def header_line(config: Config) -> str:
