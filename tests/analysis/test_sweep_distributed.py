@@ -12,6 +12,7 @@ import subprocess
 import sys
 import time
 
+import distributed
 import numpy as np
 import pandas as pd
 import pytest
@@ -22,7 +23,6 @@ from railstab.params import load_config
 
 pytestmark = pytest.mark.slow
 
-distributed = pytest.importorskip("distributed")
 
 STARTUP_TIMEOUT = 60.0  # [s] the machine is shared: Python start-up can be slow
 # Should this test process die without its finalisers, the scheduler exits after this

@@ -8,8 +8,8 @@ from railstab.analysis.sweep_evaluators import get_evaluator
 from railstab.errors import RailstabInputError
 from railstab.params import load_config
 
-simulation = pytest.importorskip("railstab.dynamics.simulation", reason="the nonlinear wheelset (issue 4)")
-from railstab.dynamics.params import nonlinear_params_from_config  # noqa: E402
+from railstab.dynamics import simulation
+from railstab.dynamics.params import nonlinear_params_from_config
 
 
 def _config():
@@ -48,7 +48,7 @@ def test_batch_size_from_the_number_of_time_steps():
 
 @pytest.mark.slow
 def test_bifurcation_per_design_is_the_diagram_of_its_config():
-    bifurcation = pytest.importorskip("railstab.analysis.nonlinear_critical_speed")
+    from railstab.analysis import nonlinear_critical_speed as bifurcation
     from railstab.dynamics.carter_nonlinear import FlangedWheelset
 
     frame = run_sweep(params=["yaw_stiffness=2.5e6"], analysis="bifurcation", scheduler="serial").frame

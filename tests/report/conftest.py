@@ -148,9 +148,9 @@ class Chromium:
 
 @pytest.fixture(scope="module")
 def chromium():
-    """A headless Chromium (skipped with a reason when the chromium package is not installed)."""
+    """A headless Chromium; the browser tests fail when the chromium package is missing."""
     if CHROMIUM is None:
-        pytest.skip("chromium is not installed (Debian package `chromium`; .ci/run installs it in CI)")
+        pytest.fail("chromium is not installed: `apt-get install chromium` (Debian; .ci/run installs it)")
     profile = Path(tempfile.mkdtemp(prefix="railstab-chromium-"))
     browser = Chromium(profile)
     yield browser

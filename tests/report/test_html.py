@@ -314,6 +314,4 @@ def test_other_config_tables_use_their_field_specs(tmp_path, monkeypatch):
 
 def test_nonlinear_table_of_the_ws02_preset():
     specs = html_module.table_fields("nonlinear")
-    if not specs:
-        pytest.skip("railstab.dynamics.params (NONLINEAR_FIELDS) is not available")
     assert specs["normal_penalty"].unit == "N/m"
