@@ -126,6 +126,9 @@ class Sandbox:
         changed = {k for k in before.keys() | after.keys() if before.get(k) != after.get(k)}
         # The current folder's own mtime changes when an --out is made in it.
         changed -= {str(self.work.relative_to(self.root)), str(self.work.parent.relative_to(self.root))}
+        # Every file in the sandbox before the case is the user's (fresh sandbox): none may go.
+        lost = sorted(k for k, v in before.items() if v[0] == "file" and after.get(k) != v)
+        assert not lost, f"railstab {argv!r} changed or removed the user's files {lost}"
         outside = sorted(k for k in changed if out_rel is None or not _inside(k, out_rel))
         assert not outside, f"railstab {argv!r} wrote outside --out {out!r}: {outside}"
         if status != 0:
