@@ -42,4 +42,3 @@ class RunStatus(str, enum.Enum):
     DERAILMENT = "derailment"
     NON_FINITE_STATE = "non_finite_state"
     SOLVER_FAILURE = "solver_failure"
-    INTERRUPTED = "interrupted"

@@ -6,7 +6,7 @@ import dataclasses
 import sys
 
 from railstab.analysis.nonlinear_critical_speed import bifurcation_diagram, bifurcation_inputs
-from railstab.cli.common import add_config_arguments, config_from_args, print_json
+from railstab.cli.common import add_config_arguments, add_out_argument, check_out, config_from_args, print_json
 from railstab.creep import LAWS
 from railstab.errors import RailstabInputError
 
@@ -21,7 +21,7 @@ def register(subparsers) -> None:
     parser.add_argument("--method", choices=("both", "continuation"), default="both",
                         help="'both' (default): continuation and the ramp-down check; 'continuation' alone")
     parser.add_argument("--creep-law", choices=sorted(LAWS), default=None, help="creep law (default SHE)")
-    parser.add_argument("--out", default="railstab-out", help="output folder (default ./railstab-out)")
+    add_out_argument(parser, "bifurcation")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
     parser.set_defaults(func=run_bifurcation)
@@ -48,13 +48,14 @@ def run_bifurcation(args) -> int:
         low, high, step = parse_speeds(args.speeds)
         settings = dataclasses.replace(settings, speed_min=low, speed_max=high, speed_step=step)
     methods = {"both": ("continuation", "ramp-down"), "continuation": ("continuation",)}[args.method]
+    check_out(args)
     result = bifurcation_diagram(model, settings, methods, progress=not args.quiet and sys.stderr.isatty())
     from railstab.report.bifurcation_outputs import write_bifurcation_section
     from railstab.report.results_folder import write_results_folder
 
     summary = result.to_dict()
     write_results_folder(args.out, config, {
-        "bifurcation": lambda folder: write_bifurcation_section(result, folder)})
+        "bifurcation": lambda folder: write_bifurcation_section(result, folder)}, args.out_command)
     if args.json:
         print_json(summary)
         return 0

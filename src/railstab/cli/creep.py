@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import math
 
-from railstab.cli.common import parse_positive
+from railstab.cli.common import add_out_argument, check_out, parse_positive, staged_out
 from railstab.creep import LAWS, creep_curves, creep_law, hertz_contact, law_name
 from railstab.creep.curves import DIRECTIONS
 from railstab.errors import RailstabInputError
-from railstab.io import staged_output_dir, write_bytes_atomic, write_json_atomic, write_text_atomic
+from railstab.io import write_bytes_atomic, write_json_atomic, write_text_atomic
 from railstab.params import WheelsetParams
 
 
@@ -35,7 +35,7 @@ def register(subparsers) -> None:
     for name, unit in (("f11", "N"), ("f22", "N"), ("f23", "N m"), ("f33", "N m^2")):
         parser.add_argument(f"--{name}", default=None, help=f"user creep coefficient {name} [{unit}] "
                             "(the Carter setting; --f11 and --f22 together replace Kalker's table)")
-    parser.add_argument("--out", default="railstab-creep", help="output folder (default ./railstab-creep)")
+    add_out_argument(parser, "creep-curve")
     parser.set_defaults(func=run_creep_curve)
 
 
@@ -86,6 +86,7 @@ def run_creep_curve(args) -> int:
     else:
         source = dict(contact=contact)
     laws = {name: creep_law(name, **common, **source) for name in names}
+    check_out(args)
     curves = creep_curves(laws, args.direction, _number(args.max_creepage, "--max-creepage"),
                           _count(args.points, "--points"))
     from railstab.report.creep_plots import creep_curves_png
@@ -95,7 +96,7 @@ def run_creep_curve(args) -> int:
                            "penetration_m": contact.penetration, "max_pressure_Pa": contact.max_pressure},
                "laws": {n: {"f11_N": law.f11, "f22_N": law.f22, "f23_Nm": law.f23, "f33_Nm2": law.f33}
                         for n, law in laws.items()}}
-    with staged_output_dir(args.out) as stage:
+    with staged_out(args) as stage:
         write_text_atomic(stage / "curves.csv", curves.to_csv_text())
         write_bytes_atomic(stage / "curves.png", creep_curves_png(curves))
         write_json_atomic(stage / "summary.json", summary)

@@ -8,8 +8,10 @@ import math
 import sys
 
 from railstab.analysis.linear_study import run_linear_study
-from railstab.cli.common import add_config_arguments, config_from_args, parse_positive, print_json
-from railstab.io import staged_output_dir, write_csv_atomic, write_json_atomic
+from railstab.cli.common import (
+    add_config_arguments, add_out_argument, check_out, config_from_args, parse_positive, print_json, staged_out,
+)
+from railstab.io import write_csv_atomic, write_json_atomic
 from railstab.linear import METHODS, MODELS, critical_speed, eigen_analysis, linear_response
 from railstab.linear.response import RESPONSE_METHODS
 from railstab.params import ANALYSIS_FIELDS
@@ -22,7 +24,7 @@ def register(subparsers) -> None:
     analyze = subparsers.add_parser(
         "analyze", help="the main job: critical speed, eigen loci and time responses -> results.json, CSV, PNG")
     add_config_arguments(analyze)
-    analyze.add_argument("--out", default="railstab-out", help="output folder (default ./railstab-out)")
+    add_out_argument(analyze, "analyze")
     analyze.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     analyze.add_argument("--skip-nonlinear", action="store_true",
                          help="linear analysis only: skip the nonlinear critical speed (bifurcation) "
@@ -57,7 +59,7 @@ def register(subparsers) -> None:
     linear.add_argument("--duration", default="5", help="duration [s] (default 5)")
     linear.add_argument("--dt", default="0.001", help="output time step [s] (default 0.001)")
     linear.add_argument("--method", choices=RESPONSE_METHODS, default="exact")
-    linear.add_argument("--out", default="railstab-out", help="output folder (default ./railstab-out)")
+    add_out_argument(linear, "simulate linear")
     linear.set_defaults(func=run_simulate_linear)
     for module_name in SIMULATE_MODULES:
         try:
@@ -87,6 +89,7 @@ def _nonlinear_critical_speed(config, progress: bool):
 
 def run_analyze(args) -> int:
     config = config_from_args(args)
+    check_out(args)
     study = run_linear_study(config)
     figures = not args.no_figures
     from railstab.report.linear_outputs import write_linear_section
@@ -107,7 +110,7 @@ def run_analyze(args) -> int:
 
         ws_runs = run_ws_models(config, progress=not args.quiet and sys.stderr.isatty())
         sections["nonlinear"] = lambda folder: write_nonlinear_section(ws_runs, folder, figures)
-    files = write_results_folder(args.out, config, sections)
+    files = write_results_folder(args.out, config, sections, args.out_command)
     print(f"railstab analyze: {config.wheelset.name} ({config.source})")
     if study.critical:
         best = study.critical["closed-form"]
@@ -185,6 +188,7 @@ def run_simulate_linear(args) -> int:
     duration = parse_positive(args.duration, "--duration")
     step = parse_positive(args.dt, "--dt")
     y0 = dataclasses.replace(ANALYSIS_FIELDS["initial_lateral_offset"], name="--y0").check(args.y0)
+    check_out(args)
     response = linear_response(config.wheelset, speed, x0=[y0, 0, 0, 0], duration=duration, step=step,
                                method=args.method)
     eig = eigen_analysis(config.wheelset, speed)
@@ -193,7 +197,7 @@ def run_simulate_linear(args) -> int:
     from railstab.report.plotting import save_figure
 
     stem = response_stem(speed)
-    with staged_output_dir(args.out) as stage:
+    with staged_out(args) as stage:
         write_csv_atomic(stage / f"{stem}.csv", response.columns())
         save_figure(response_figure(response, eig.classification), stage / f"{stem}.png")
         write_json_atomic(stage / f"{stem}.json", {

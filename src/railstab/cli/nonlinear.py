@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from railstab.cli.common import config_from_args, parse_positive
+from railstab.cli.common import add_out_argument, check_out, config_from_args, parse_positive, staged_out
 from railstab.analysis.calibration import CALIBRATION_PARAMETERS
 from railstab.dynamics.params import (
     CREEP_COEFFICIENTS,
@@ -21,13 +21,12 @@ from railstab.dynamics.params import (
     nonlinear_params_from_config,
 )
 from railstab.errors import RailstabInputError, RunStatus
-from railstab.io import staged_output_dir, write_csv_atomic, write_json_atomic
+from railstab.io import write_csv_atomic, write_json_atomic
 
 EXIT_RUN_ENDED_EARLY = 3  #: a run ended with an event (flange contact, derailment...)
-EXIT_INTERRUPTED = 130    #: Ctrl-C: the results so far are written
 
 
-def _add_common(parser, model_help: str) -> None:
+def _add_common(parser, model_help: str, command: str) -> None:
     parser.add_argument("config", nargs="?", default=None, metavar="CONFIG",
                         help="TOML config with a [nonlinear] table, or a preset (ws01..ws04); "
                              "or use --model")
@@ -36,7 +35,7 @@ def _add_common(parser, model_help: str) -> None:
                         help="override a field, e.g. --set nonlinear.tangential_penalty=5e7; repeatable")
     parser.add_argument("--duration", default=None, help="simulated time [s] (default: the config's)")
     parser.add_argument("--dt", default=None, help="integration time step [s] (default: the config's)")
-    parser.add_argument("--out", default="railstab-out", help="output folder (default ./railstab-out)")
+    add_out_argument(parser, command)
     parser.add_argument("--quiet", action="store_true", help="no progress bar, no summary lines")
     parser.add_argument("--no-parquet", action="store_true", help="write CSV only")
 
@@ -46,7 +45,7 @@ def register_simulate(simulate_subparsers) -> None:
     parser = simulate_subparsers.add_parser(
         "nonlinear", help="nonlinear 3D wheelset on rails with master-master contact (WS01-WS04)")
     _add_common(parser, "one or more of WS01 WS02 WS03 WS04 (the paper's presets); several "
-                        "models are plotted together with Carter's response (Figure 10)")
+                        "models are plotted together with Carter's response (Figure 10)", "simulate nonlinear")
     parser.add_argument("--continue-on", action="append", default=[], choices=STOPPABLE_EVENTS,
                         help="record this event and go on instead of ending the run; repeatable")
     parser.add_argument("--convergence", action="store_true",
@@ -68,7 +67,7 @@ def register(subparsers) -> None:
     """Add ``railstab calibrate``."""
     parser = subparsers.add_parser(
         "calibrate", help="calibrate the tangential penalty epsilon_T to Carter's response (WS04)")
-    _add_common(parser, "the model to calibrate (default WS04)")
+    _add_common(parser, "the model to calibrate (default WS04)", "calibrate")
     parser.add_argument("--bounds", nargs=2, default=("1e6", "1e9"), metavar=("LOW", "HIGH"),
                         help="search bounds of the calibrated parameter, SI units (default 1e6 1e9 N/m for eps_T)")
     parser.add_argument("--window", nargs=2, default=None, metavar=("START", "END"),
@@ -143,15 +142,14 @@ def run_simulate_nonlinear(args) -> int:
     from railstab.profiles.nonlinear import carter_reference_wheelset
 
     runs = [(label, config, _params(config, args, args.continue_on)) for label, config in _configs(args)]
+    check_out(args)
     results, plotted = [], []
-    with staged_output_dir(args.out) as stage:
+    with staged_out(args) as stage:
         for label, config, params in runs:
             result = _simulate(config, params, args)
             results.append(result)
             plotted.append(result)
             _report(result, args.quiet)
-            if result.status is RunStatus.INTERRUPTED:
-                break  # keep what was computed, skip the rest
             if args.convergence:
                 study = convergence_study(config.wheelset, params, progress=not args.quiet)
                 write_json_atomic(Path(stage) / f"{params.model}_convergence.json", study.to_dict())
@@ -167,8 +165,6 @@ def run_simulate_nonlinear(args) -> int:
         extra = ", critical_speed.json/png" if args.critical_speed is not None else ""
         print(f"wrote {args.out}/ (time series {kinds}, summaries, lateral_responses.csv, lateral_response.png"
               f"{extra})")
-    if any(r.status is RunStatus.INTERRUPTED for r in results):
-        return EXIT_INTERRUPTED
     ended_early = any(r.status is not RunStatus.COMPLETED for r in results)
     return EXIT_RUN_ENDED_EARLY if ended_early else 0
 
@@ -233,6 +229,7 @@ def run_calibrate(args) -> int:
         raise RailstabInputError("--model", " ".join(args.model), "a single model to calibrate")
     label, config = configs[0]
     params = _params(config, args)
+    check_out(args)
     bounds = tuple(parse_positive(b, "--bounds") for b in args.bounds)
     window = tuple(float(w) for w in args.window) if args.window else None
     try:
@@ -249,7 +246,7 @@ def run_calibrate(args) -> int:
                                           scan_points=points, filter_window=filter_window,
                                           progress=not args.quiet, parameter=args.parameter)
     linear = carter_reference(config.wheelset, params)
-    with staged_output_dir(args.out) as stage:
+    with staged_out(args) as stage:
         write_json_atomic(Path(stage) / "calibration.json", result.to_dict())
         curve = result.curve
         write_csv_atomic(Path(stage) / "misfit_curve.csv",

@@ -6,9 +6,11 @@ import math
 
 import numpy as np
 
-from railstab.cli.common import add_config_arguments, config_from_args, parse_positive, print_json
+from railstab.cli.common import (
+    add_config_arguments, add_out_argument, check_out, config_from_args, parse_positive, print_json, staged_out,
+)
 from railstab.errors import RailstabInputError
-from railstab.io import staged_output_dir, write_csv_atomic, write_json_atomic
+from railstab.io import write_csv_atomic, write_json_atomic
 
 MM = 1e-3
 
@@ -17,18 +19,18 @@ def register(subparsers) -> None:
     profile = subparsers.add_parser("profile", help="wheel/rail profiles, contact geometry, equivalent conicity")
     sub = profile.add_subparsers(dest="profile_command", metavar="ACTION", required=True)
     show = sub.add_parser("show", help="profiles on track: plot, CSV export and a summary")
-    _add_track_arguments(show)
+    _add_track_arguments(show, "profile show")
     show.set_defaults(func=run_show)
 
     geometry = sub.add_parser("contact-geometry", help="rigid contact geometry versus lateral displacement")
-    _add_track_arguments(geometry)
+    _add_track_arguments(geometry, "profile contact-geometry")
     geometry.add_argument("--lateral-max", default="0.010", help="largest |y| [m] (default 0.010)")
     geometry.add_argument("--step", default="0.0001", help="step of y [m] (default 0.0001)")
     geometry.add_argument("--yaw", default="0", help="yaw angle [rad] (default 0)")
     geometry.set_defaults(func=run_contact_geometry)
 
     conicity = sub.add_parser("conicity", help="EN 15302 equivalent conicity versus amplitude")
-    _add_track_arguments(conicity)
+    _add_track_arguments(conicity, "profile conicity")
     conicity.add_argument("--amplitude-max", default="0.008", help="largest amplitude [m] (default 0.008)")
     conicity.add_argument("--amplitude-step", default="0.0005", help="amplitude step [m] (default 0.0005)")
     conicity.add_argument("--method", choices=("integration", "harmonic", "both"), default="both",
@@ -38,7 +40,7 @@ def register(subparsers) -> None:
     conicity.set_defaults(func=run_conicity)
 
 
-def _add_track_arguments(parser) -> None:
+def _add_track_arguments(parser, command: str) -> None:
     add_config_arguments(parser)
     parser.add_argument("--wheel", help="wheel profile: S1002 or a CSV file (mm)")
     parser.add_argument("--rail", help="rail profile: 60E1 or a CSV file (mm)")
@@ -50,7 +52,7 @@ def _add_track_arguments(parser) -> None:
     parser.add_argument("--nominal-radius", help="rolling radius at the taping line [m] "
                         "(default: wheelset.rolling_radius)")
     parser.add_argument("--smoothing", help="cut-off wavelength [m] for smoothing CSV profiles (default none)")
-    parser.add_argument("--out", default=None, help="output folder for PNG/CSV/JSON (default: none written)")
+    add_out_argument(parser, command, default=False)
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
 
 
@@ -78,6 +80,7 @@ def _track(args):
     from railstab.profiles import track_from_config
 
     config = config_from_args(args)
+    check_out(args)
     overrides = {
         "wheel": args.wheel, "rail": args.rail, "wheel_right": args.wheel_right, "rail_right": args.rail_right,
         "rail_inclination": _parse_inclination(args.inclination),
@@ -106,7 +109,7 @@ def run_show(args) -> int:
         from railstab.report.profile_plots import profiles_figure
         from railstab.report.plotting import save_figure
 
-        with staged_output_dir(args.out) as stage:
+        with staged_out(args) as stage:
             for side, (wheel, rail) in track.sides().items():
                 write_profile_csv(wheel, stage / f"wheel_{side}.csv")
                 write_profile_csv(rail, stage / f"rail_{side}.csv")
@@ -143,7 +146,7 @@ def run_contact_geometry(args) -> int:
         from railstab.report.profile_plots import contact_points_figure, delta_r_figure
         from railstab.report.plotting import save_figure
 
-        with staged_output_dir(args.out) as stage:
+        with staged_out(args) as stage:
             write_csv_atomic(stage / "contact_geometry.csv", geometry.to_columns())
             save_figure(contact_points_figure(geometry), stage / "contact_points.png")
             save_figure(delta_r_figure(geometry), stage / "delta_r.png")
@@ -187,7 +190,7 @@ def run_conicity(args) -> int:
         from railstab.report.profile_plots import conicity_figure
         from railstab.report.plotting import save_figure
 
-        with staged_output_dir(args.out) as stage:
+        with staged_out(args) as stage:
             write_csv_atomic(stage / "conicity.csv", study["columns"])
             save_figure(conicity_figure(study["curves"], study.get("speeds")), stage / "conicity.png")
             write_json_atomic(stage / "conicity.json", study["summary"])

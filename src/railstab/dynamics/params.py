@@ -27,6 +27,7 @@ from dataclasses import dataclass, fields
 
 from railstab.contact.pair import TANGENTIAL_GAP_RULES
 from railstab.errors import RailstabInputError
+from railstab.io import check_file_stem
 from railstab.params.fields import FieldSpec, resolve_name, validate_fields
 
 _POS = dict(lower=0.0, lower_open=True)
@@ -154,7 +155,8 @@ class NonlinearParams:
         Events that end the run (subset of :data:`STOPPABLE_EVENTS`); the others
         are recorded and the run continues.
     model : str
-        Label (``"WS02"``...).
+        Label (``"WS02"``...), also the stem of the run's file names: 1-64
+        letters, digits, ``.``, ``_``, ``-`` (:data:`railstab.io.SAFE_NAME`).
     """
 
     speed: float = 15.0
@@ -198,8 +200,7 @@ class NonlinearParams:
             if getattr(self, key) not in allowed:
                 raise RailstabInputError(f"nonlinear.{key}", getattr(self, key), f"one of {', '.join(allowed)}")
         object.__setattr__(self, "creep_law", _creep_law_name(self.creep_law))
-        if not isinstance(self.model, str):
-            raise RailstabInputError("nonlinear.model", self.model, "a string label such as 'WS02'")
+        check_file_stem("nonlinear.model", self.model)  # it names the run's output files
         if self.output_step < self.time_step:
             raise RailstabInputError("nonlinear.output_step", self.output_step,
                                      f"a value >= time_step ({self.time_step:g} s)")

@@ -2,9 +2,11 @@
 
 Object layer over :mod:`railstab.dynamics.kernel`: builds the contact surfaces
 and flat arrays from the parameters, settles the wheelset statically, runs the
-compiled loop in chunks (progress bar, Ctrl-C) and returns a
-:class:`NonlinearResult`.  Numerical trouble never raises: the run ends with a
-:class:`~railstab.errors.RunStatus` and keeps the results so far.
+compiled loop in chunks (progress bar) and returns a :class:`NonlinearResult`.
+Numerical trouble never raises: the run ends with a
+:class:`~railstab.errors.RunStatus` and keeps the results so far.  Ctrl-C is not
+numerical trouble: its ``KeyboardInterrupt`` (raised between compiled chunks,
+within about a second) ends the run and whatever called it.
 
 References
 ----------
@@ -543,6 +545,12 @@ def simulate(wheelset, nonlinear: NonlinearParams, progress: bool = False) -> No
         Contact, speed, loads, profile, time step, duration, events.
     progress : bool
         Show a tqdm bar with ETA on stderr (only when stderr is a terminal).
+
+    Raises
+    ------
+    KeyboardInterrupt
+        On Ctrl-C: no partial result, so that nothing that runs several models
+        or writes files mistakes a cut-short run for a finished one.
     """
     system = build_model(wheelset, nonlinear)
     equilibrium = static_equilibrium(system, nonlinear.initial_lateral_offset, nonlinear.initial_yaw)
@@ -585,9 +593,7 @@ def run_from(system: WheelsetOnRails, equilibrium: StaticEquilibrium, progress: 
             if code != 0:
                 status_out = E.EVENT_STATUS[code]
                 break
-    except KeyboardInterrupt:
-        status_out = RunStatus.INTERRUPTED
-    finally:
+    finally:  # Ctrl-C (KeyboardInterrupt between chunks) ends the run and whatever runs it
         if bar is not None:
             bar.close()
     return NonlinearResult(

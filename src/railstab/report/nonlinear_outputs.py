@@ -24,7 +24,7 @@ REFERENCES = [
 # Statuses from most to least serious, to summarise a set of runs.
 _SEVERITY = [RunStatus.NON_FINITE_STATE, RunStatus.SOLVER_FAILURE, RunStatus.NO_CONTACT_SOLUTION,
              RunStatus.DERAILMENT, RunStatus.LOSS_OF_CONTACT, RunStatus.FLANGE_CONTACT,
-             RunStatus.INTERRUPTED, RunStatus.COMPLETED]
+             RunStatus.COMPLETED]
 
 
 def _metrics_with_units(metrics: dict) -> dict:

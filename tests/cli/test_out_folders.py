@@ -1,0 +1,268 @@
+"""``--out``: checked before the computation, one run per folder, switched in by one rename.
+
+Cheap commands (``creep-curve``, ``simulate linear``) stand for every command
+that writes a folder: they all go through :func:`railstab.io.staged_output_dir`.
+"""
+
+import contextlib
+import errno
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from railstab import io
+from railstab.cli import main
+from railstab.errors import RailstabInputError
+
+CREEP = ["creep-curve", "--law", "polach", "--points", "11"]
+
+
+def run(capsys, *argv):
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def snapshot(folder):
+    """{relative path: bytes} of everything under ``folder`` (hidden files too)."""
+    return {os.path.relpath(os.path.join(root, name), folder): open(os.path.join(root, name), "rb").read()
+            for root, _, names in os.walk(folder) for name in names}
+
+
+def one_line_error(code, err, *words):
+    assert code == 2, err
+    assert err.count("\n") == 1 and err.startswith("railstab: error: --out = ") and "Traceback" not in err, err
+    for word in words:
+        assert word in err, err
+
+
+def dead_pid():
+    child = subprocess.Popen([sys.executable, "-c", "pass"])
+    child.wait()
+    return child.pid
+
+
+@contextlib.contextmanager
+def tmpfs(path, options="size=4m"):
+    """A tmpfs mounted on ``path`` (skip where mounting is not allowed)."""
+    path.mkdir(exist_ok=True)
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", options, "tmpfs", str(path)], capture_output=True)
+    if mounted.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here: {mounted.stderr.decode().strip()}")
+    try:
+        yield path
+    finally:
+        subprocess.run(["umount", str(path)], check=True)
+
+
+def test_default_folder_per_command_and_rerun_replaces_its_own(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert run(capsys, *CREEP)[0] == 0
+    assert run(capsys, "simulate", "linear", "--speed", "30", "--duration", "0.5")[0] == 0
+    assert sorted(os.listdir("railstab-out")) == ["creep-curve", "simulate-linear"]
+    marker = json.loads((tmp_path / "railstab-out/creep-curve" / io.RUN_MARKER).read_text())
+    assert marker["command"] == "creep-curve"
+    assert run(capsys, *CREEP)[0] == 0  # the same command again: replaced
+    assert sorted(os.listdir(tmp_path / "railstab-out/creep-curve")) == [
+        io.RUN_MARKER, "curves.csv", "curves.png", "summary.json"]
+    assert sorted(os.listdir("railstab-out")) == ["creep-curve", "simulate-linear"]  # no staging leftovers
+
+
+def test_another_commands_folder_is_refused_before_computing(tmp_path, capsys, monkeypatch):
+    out = tmp_path / "res"
+    assert run(capsys, *CREEP, "--out", out)[0] == 0
+    before = snapshot(out)
+    import railstab.cli.linear as linear
+
+    monkeypatch.setattr(linear, "linear_response", lambda *a, **k: pytest.fail("computed before refusing"))
+    code, _, err = run(capsys, "simulate", "linear", "--speed", "30", "--out", out)
+    one_line_error(code, err, "`railstab creep-curve`", "`railstab simulate linear`")
+    assert snapshot(out) == before
+
+
+def test_rerun_without_figures_leaves_no_old_figures(tmp_path, capsys):
+    out = tmp_path / "res"
+    argv = ["analyze", "--skip-nonlinear", "--set", "analysis.response_speeds=[30]", "--out", out]
+    assert run(capsys, *argv)[0] == 0
+    assert any(name.endswith(".png") for name in os.listdir(out))
+    assert run(capsys, *argv, "--no-figures")[0] == 0
+    listed = json.loads((out / "results.json").read_text())["files"]
+    on_disk = sorted(n for n in os.listdir(out) if not n.startswith("."))
+    assert on_disk == sorted(name for names in listed.values() for name in names)
+    assert not any(name.endswith(".png") for name in on_disk)
+
+
+@pytest.mark.parametrize("content", ["notes.txt", "results.json"])
+def test_a_folder_of_ones_own_files_is_never_replaced(tmp_path, monkeypatch, capsys, content):
+    (tmp_path / content).write_text("mine")
+    monkeypatch.chdir(tmp_path)
+    for out in (".", str(tmp_path)):
+        code, _, err = run(capsys, *CREEP, "--out", out)
+        one_line_error(code, err, "files railstab did not write")
+    assert snapshot(tmp_path) == {content: b"mine"}
+
+
+def test_empty_working_directory_as_out_is_filled_in_place(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    for _ in range(2):
+        assert run(capsys, *CREEP, "--out", ".")[0] == 0
+        assert sorted(os.listdir(tmp_path)) == [io.RUN_MARKER, "curves.csv", "curves.png", "summary.json"]
+    assert os.path.samefile(os.getcwd(), tmp_path)
+
+
+def _bad_paths(tmp_path):
+    (tmp_path / "file").write_text("x")
+    return {"a file": (tmp_path / "file", "a file"),
+            "under a file": (tmp_path / "file" / "sub", "is a file"),
+            "/dev/null": ("/dev/null", "/dev"),
+            "/proc": ("/proc/railstab", "/proc"),
+            "/sys": ("/sys/railstab", "/sys"),
+            "300-char name": (tmp_path / ("n" * 300), "255 bytes"),
+            "NUL": (f"{tmp_path}/a\0b", "NUL")}
+
+
+@pytest.mark.parametrize("case", ["a file", "under a file", "/dev/null", "/proc", "/sys", "300-char name", "NUL"])
+def test_impossible_out_is_one_line_before_computing(tmp_path, capsys, monkeypatch, case):
+    out, words = _bad_paths(tmp_path)[case]
+    import railstab.cli.creep as creep
+
+    monkeypatch.setattr(creep, "creep_curves", lambda *a, **k: pytest.fail("computed before refusing"))
+    before = snapshot(tmp_path)
+    code, _, err = run(capsys, *CREEP, "--out", out)
+    one_line_error(code, err, words)
+    assert snapshot(tmp_path) == before and sorted(os.listdir(tmp_path)) == ["file"]
+
+
+def test_read_only_folder_is_refused_before_computing(tmp_path, capsys, monkeypatch):
+    def read_only(*args, **kwargs):
+        raise OSError(errno.EROFS, os.strerror(errno.EROFS), kwargs.get("dir"))
+
+    monkeypatch.setattr(io.tempfile, "mkdtemp", read_only)
+    import railstab.cli.creep as creep
+
+    monkeypatch.setattr(creep, "creep_curves", lambda *a, **k: pytest.fail("computed before refusing"))
+    code, _, err = run(capsys, *CREEP, "--out", tmp_path / "res")
+    one_line_error(code, err, "Read-only file system")
+    assert os.listdir(tmp_path) == []
+
+
+def test_read_only_mount_is_refused_before_computing(tmp_path, capsys):
+    with tmpfs(tmp_path / "ro", "ro,size=1m") as ro:
+        for out in (ro, ro / "res"):
+            code, _, err = run(capsys, *CREEP, "--out", out)
+            one_line_error(code, err, "writ")  # "a folder you can write to (...)", "... can be written"
+
+
+def test_mount_point_as_out_is_staged_inside_it(tmp_path, capsys):
+    with tmpfs(tmp_path / "volume") as volume:
+        for points in ("11", "21"):
+            assert run(capsys, "creep-curve", "--law", "polach", "--points", points, "--out", volume)[0] == 0
+            assert sorted(os.listdir(volume)) == [io.RUN_MARKER, "curves.csv", "curves.png", "summary.json"]
+            assert len((volume / "curves.csv").read_text().splitlines()) == int(points) + 1
+
+
+def test_full_disk_at_write_time_keeps_the_previous_results(tmp_path, capsys):
+    with tmpfs(tmp_path / "small", "size=256k") as small:
+        out = small / "res"
+        assert run(capsys, *CREEP, "--out", out)[0] == 0
+        before = snapshot(out)
+        code, _, err = run(capsys, "creep-curve", "--points", "20000", "--out", out)
+        one_line_error(code, err, "No space left on device")
+        assert snapshot(out) == before and os.listdir(small) == ["res"]
+
+
+def test_cross_device_rename_at_the_switch_keeps_the_previous_results(tmp_path, capsys, monkeypatch):
+    out = tmp_path / "res"
+    assert run(capsys, *CREEP, "--out", out)[0] == 0
+    before = snapshot(out)
+
+    def cross_device(src, dst, *args):
+        raise OSError(errno.EXDEV, os.strerror(errno.EXDEV), os.fspath(src), None, os.fspath(dst))
+
+    monkeypatch.setattr(io, "_exchange", cross_device)
+    monkeypatch.setattr(io.os, "rename", cross_device)
+    monkeypatch.setattr(io.os, "replace", cross_device)
+    code, _, err = run(capsys, *CREEP, "--out", out)
+    one_line_error(code, err, "Invalid cross-device link")
+    assert snapshot(out) == before and os.listdir(tmp_path) == ["res"]
+
+
+def test_without_exchange_a_kill_between_the_renames_is_undone_by_the_next_run(tmp_path, capsys, monkeypatch):
+    out = tmp_path / "res"
+    assert run(capsys, "creep-curve", "--law", "polach", "--points", "11", "--out", out)[0] == 0
+    before = snapshot(out)
+    monkeypatch.setattr(io, "_exchange", lambda first, second: False)
+    rename = os.rename
+
+    def killed_after_first(src, dst):
+        rename(src, dst)
+        if ".previous." in os.fspath(dst):
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(io.os, "rename", killed_after_first)
+    with monkeypatch.context() as patch:  # the process dies: no cleanup of its hidden folders
+        patch.setattr(io, "_alive", lambda pid: False)
+        patch.setattr(io.shutil, "rmtree", lambda *a, **k: None)
+        assert run(capsys, *CREEP, "--points", "21", "--out", out)[0] == 130
+    assert not out.exists()
+    monkeypatch.setattr(io.os, "rename", rename)
+    monkeypatch.setattr(io, "_alive", lambda pid: False)
+    io.check_output_dir(out, "creep-curve")  # the next run restores the previous results first
+    assert snapshot(out) == before
+    assert run(capsys, *CREEP, "--points", "21", "--out", out)[0] == 0
+    assert os.listdir(tmp_path) == ["res"]
+    assert len((out / "curves.csv").read_text().splitlines()) == 22
+
+
+def test_stale_staging_folders_of_dead_processes_are_removed(tmp_path, capsys):
+    out = tmp_path / "res"
+    dead = dead_pid()
+    stale = tmp_path / f".res.staging.{dead}.abc123"
+    stale.mkdir()
+    (stale / "results.json").write_text("{}")
+    live = tmp_path / f".res.staging.{os.getppid()}.abc123"  # a running process's: kept
+    live.mkdir()
+    assert run(capsys, *CREEP, "--out", out)[0] == 0
+    assert sorted(os.listdir(tmp_path)) == sorted(["res", live.name])
+
+
+def test_interrupted_in_place_switch_is_rolled_back(tmp_path, monkeypatch):
+    with tmpfs(tmp_path / "volume") as volume:
+        with io.staged_output_dir(volume, "creep-curve") as stage:
+            (stage / "old.csv").write_text("old")
+        before = snapshot(volume)
+        dead = dead_pid()
+        previous = volume / f".railstab.previous.{dead}"  # the old run moved away, half the new one in
+        previous.mkdir()
+        for name in os.listdir(volume):
+            if not name.startswith(".railstab."):
+                os.rename(volume / name, previous / name)
+        (volume / "new.csv").write_text("new")
+        io.check_output_dir(volume, "creep-curve")
+        assert snapshot(volume) == before
+
+
+def test_writes_outside_the_staged_folder_are_refused(tmp_path):
+    with pytest.raises(RailstabInputError, match="inside the output folder"):
+        with io.staged_output_dir(tmp_path / "res", "creep-curve") as stage:
+            io.write_text_atomic(stage / ".." / "escaped.csv", "x")
+    assert os.listdir(tmp_path) == []
+
+
+@pytest.mark.parametrize("name", ["../../escaped", "/tmp/escaped", "a/b", "", ".hidden", "x" * 65])
+def test_model_names_that_are_not_file_names_are_input_errors(tmp_path, capsys, monkeypatch, name):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run(capsys, "simulate", "nonlinear", "ws02", "--set", f"nonlinear.model={name}",
+                       "--set", "nonlinear.duration=0.01", "--out", "out")
+    assert code == 2 and "nonlinear.model" in err and "Traceback" not in err, err
+    assert os.listdir(tmp_path) == []
+
+
+def test_write_errors_outside_the_output_folder_are_not_blamed_on_it(tmp_path):
+    with pytest.raises(FileNotFoundError):
+        with io.staged_output_dir(tmp_path / "res", "creep-curve"):
+            open(tmp_path / "missing-input.csv")
+    assert os.listdir(tmp_path) == []
