@@ -215,25 +215,40 @@ def _is_mount_point(path: Path) -> bool:
     return os.path.ismount(path) or os.fspath(path) in _mount_points()
 
 
-def _plan(out, option: str) -> _Plan:
-    """Resolve ``out`` and refuse what can never be a results folder."""
-    given = os.fspath(out) if isinstance(out, os.PathLike) else out
+def check_output_path(given, option: str, kind: str = "folder") -> Path:
+    """The resolved path of an output ``kind`` ("folder", "file"), or an input error if it can never be one.
+
+    The checks of the path alone, shared by every output: no NUL, names of at
+    most 255 bytes, not in ``/dev``, ``/proc``, ``/sys``, not under a file, and
+    a file path that is not a folder or a device.  Nothing is written.
+    """
+    given = os.fspath(given) if isinstance(given, os.PathLike) else given
     if not isinstance(given, str) or not given:
-        raise RailstabInputError(option, given, "a folder path")
+        raise RailstabInputError(option, given, f"a {kind} path")
     if "\0" in given:
-        raise RailstabInputError(option, given, "a folder path without NUL characters")
+        raise RailstabInputError(option, given, f"a {kind} path without NUL characters")
     encoded = os.fsencode(given)
     if len(encoded) >= _PATH_MAX or any(len(part) > _NAME_MAX for part in encoded.split(b"/")):
         raise RailstabInputError(option, given, f"a path of < {_PATH_MAX} bytes with names of <= {_NAME_MAX} bytes")
     target = Path(os.path.realpath(given))
     if any(_inside(target, tree) for tree in _SYSTEM_TREES):
-        raise RailstabInputError(option, given, "a folder outside /dev, /proc and /sys")
-    ancestor = target
+        raise RailstabInputError(option, given, f"a {kind} outside /dev, /proc and /sys")
+    ancestor = target if kind == "folder" else target.parent
     while not os.path.lexists(ancestor):
         ancestor = ancestor.parent
     if not ancestor.is_dir():
         what = "it is" if ancestor == target else f"{ancestor} is"
-        raise RailstabInputError(option, given, f"a folder ({what} a file)")
+        raise RailstabInputError(option, given, f"{'a folder' if kind == 'folder' else 'a file in a folder'} "
+                                 f"({what} a file)")
+    if kind == "file" and target.exists() and not target.is_file():
+        raise RailstabInputError(option, given, "a file (it is a folder or a device)")
+    return target
+
+
+def _plan(out, option: str) -> _Plan:
+    """Resolve ``out`` and refuse what can never be a results folder."""
+    target = check_output_path(out, option, "folder")
+    given = os.fspath(out)
     try:
         cwd = Path(os.getcwd())
     except OSError:  # the working directory was removed
@@ -316,17 +331,31 @@ def _make_stage(plan: _Plan) -> Path:
 
 
 @contextlib.contextmanager
-def _write_errors_as_input(plan: _Plan):
-    """An OSError while writing under the output folder -> one input error naming --out."""
+def _write_errors_as_input(option: str, given: str, ours, kind: str = "folder"):
+    """An OSError while writing a path for which ``ours(path)`` holds -> one input error naming ``option``."""
     try:
         yield
     except OSError as exc:
         names = [Path(os.path.abspath(os.fsdecode(f))) for f in (exc.filename, exc.filename2)
                  if isinstance(f, (str, bytes, os.PathLike))]
-        if names and not any(plan.ours(n) for n in names):
+        if names and not any(ours(n) for n in names):
             raise
         reason = exc.strerror or str(exc)
-        raise plan.error(f"a folder where the results can be written ({reason})") from None
+        raise RailstabInputError(option, given, f"a {kind} where the results can be written ({reason})") from None
+
+
+@contextlib.contextmanager
+def output_file(path, option: str):
+    """Check an output file path now; yield it resolved; its write errors become input errors.
+
+    For a single file written in place of an earlier one (``railstab report
+    --output``): the same path checks as :func:`check_output_dir`, and an
+    ``OSError`` writing in its folder (read-only, no space...) becomes a
+    :class:`RailstabInputError` naming ``option``.
+    """
+    target = check_output_path(path, option, "file")
+    with _write_errors_as_input(option, os.fspath(path), lambda p: _inside(p, target.parent), "file"):
+        yield target
 
 
 def check_output_dir(out, command: str, option: str = "--out") -> Path:
@@ -351,7 +380,7 @@ def check_output_dir(out, command: str, option: str = "--out") -> Path:
         The option named in error messages.
     """
     plan = _plan(out, option)
-    with _write_errors_as_input(plan):
+    with _write_errors_as_input(plan.option, plan.given, plan.ours):
         _recover(plan)
         _check_target(plan, command)
         ancestor = plan.home
@@ -438,7 +467,7 @@ def staged_output_dir(out_dir: str | os.PathLike, command: str, option: str = "-
     """
     plan = _plan(out_dir, option)
     created = []
-    with _write_errors_as_input(plan):
+    with _write_errors_as_input(plan.option, plan.given, plan.ours):
         _recover(plan)
         _check_target(plan, command)
         for folder in reversed([plan.home, *plan.home.parents]):
@@ -449,7 +478,7 @@ def staged_output_dir(out_dir: str | os.PathLike, command: str, option: str = "-
     token = _WRITE_ROOT.set(stage)
     done = False
     try:
-        with _write_errors_as_input(plan):
+        with _write_errors_as_input(plan.option, plan.given, plan.ours):
             yield stage
             write_json_atomic(stage / RUN_MARKER, {
                 "command": command, "railstab_version": __version__,

@@ -8,6 +8,7 @@ from railstab.analysis.designs import DISTRIBUTIONS, SAMPLING_METHODS
 from railstab.analysis.sweep_evaluators import available_analyses
 from railstab.cli.common import add_config_arguments, config_from_args, parse_positive, print_json
 from railstab.errors import RailstabInputError
+from railstab.io import check_output_path
 
 _PARAM_HELP = ("a varied parameter, repeatable: NAME=a:b:n (n points from a to b; a:b:n:log for "
                "geometric spacing), NAME=v1,v2,..., or a distribution for random designs: "
@@ -66,6 +67,9 @@ def run_sweep_command(args) -> int:
     from railstab.analysis.sweep import run_sweep
 
     config = config_from_args(args)
+    check_output_path(args.out, "--out")  # the store keeps its own resume checks
+    if args.plots:
+        check_output_path(args.plots, "--plots")
     progress = {"done": 0, "total": 0}
 
     def callback(batch, done, total):
@@ -146,9 +150,10 @@ def _plots(frame, designs_definition, out_dir, value) -> list:
 def run_sweep_plot(args) -> int:
     from railstab.analysis.sweep_store import read_manifest
 
+    out_dir = args.out or f"{str(args.results).rstrip('/')}_plots"
+    check_output_path(out_dir, "--out")
     manifest = read_manifest(args.results)
     _, value, frame = _load(args.results, manifest["parameters"], args.value, with_parameters=True)
-    out_dir = args.out or f"{str(args.results).rstrip('/')}_plots"
     for path in _plots(frame, manifest["definition"]["designs"], out_dir, value):
         print(path)
     return 0

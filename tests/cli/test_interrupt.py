@@ -1,0 +1,111 @@
+"""Ctrl-C during a 3D wheelset run ends the command: exit 130, nothing reported, ``--out`` as it was.
+
+A real ``railstab`` process (the CLI entry point, in a subprocess) gets a real
+SIGINT while its first 3D run is going.  The child announces that run on stderr
+(a wrapper around :func:`railstab.dynamics.simulation.run_from`), so the signal
+arrives during the 3D phase whatever the machine's speed.
+"""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+import railstab
+
+STARTED = "test: 3D run started"
+CHILD = f"""
+import sys
+import railstab.dynamics.simulation as simulation
+from railstab.cli import main
+
+run_from = simulation.run_from
+
+def announced(*args, **kwargs):
+    print({STARTED!r}, file=sys.stderr, flush=True)
+    return run_from(*args, **kwargs)
+
+simulation.run_from = announced
+sys.exit(main(sys.argv[1:]))
+"""
+SOURCE = str(Path(railstab.__file__).resolve().parents[1])
+
+
+def interrupt_during_3d_run(argv, cwd, timeout=600.0):
+    """(exit status, stdout, stderr) of ``railstab *argv`` sent SIGINT once its first 3D run started."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([SOURCE, os.environ.get("PYTHONPATH", "")])}
+    child = subprocess.Popen([sys.executable, "-c", CHILD, *argv], cwd=cwd, env=env, text=True,
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    lines, started = [], threading.Event()
+
+    def read_stderr():
+        for line in child.stderr:
+            lines.append(line)
+            if line.strip() == STARTED:
+                started.set()
+
+    reader = threading.Thread(target=read_stderr, daemon=True)
+    reader.start()
+    try:
+        # the first run compiles the kernels (1-2 min, once); the timeout only guards against a hang
+        if not started.wait(timeout):
+            pytest.fail(f"no 3D run started: {''.join(lines)}")
+        time.sleep(0.5)  # inside the time loop
+        child.send_signal(signal.SIGINT)
+        out, _ = child.communicate(timeout=60)
+    finally:
+        if child.poll() is None:
+            child.kill()
+            child.wait()
+    reader.join(timeout=10)
+    return child.returncode, out, "".join(lines)
+
+
+def previous_results(folder: Path, command: str) -> dict:
+    """A results folder of ``command`` from an earlier run: {name: text}."""
+    files = {".railstab-run.json": json.dumps({"command": command}), "results.json": '{"old": true}'}
+    folder.mkdir()
+    for name, text in files.items():
+        (folder / name).write_text(text)
+    return files
+
+
+def assert_untouched(tmp_path: Path, out: Path, files: dict):
+    assert sorted(os.listdir(tmp_path)) == [out.name]  # no staging folder left beside it
+    assert {p.name: p.read_text() for p in out.iterdir()} == files
+
+
+def test_ctrl_c_in_analyze_3d_phase(tmp_path):
+    out = tmp_path / "res"
+    files = previous_results(out, "analyze")
+    code, stdout, stderr = interrupt_during_3d_run(
+        ["analyze", "--no-figures", "--set", "analysis.response_speeds=[30]", "--set", "bifurcation.speed_min=50",
+         "--set", "nonlinear.duration=60", "--out", str(out)], tmp_path)
+    assert code == 130, stderr
+    assert stderr.strip().endswith("railstab: interrupted") and "Traceback" not in stderr, stderr
+    assert "wrote" not in stdout and "completed" not in stdout, stdout
+    assert_untouched(tmp_path, out, files)
+
+
+def test_ctrl_c_in_simulate_nonlinear(tmp_path):
+    out = tmp_path / "res"
+    files = previous_results(out, "simulate nonlinear")
+    code, stdout, stderr = interrupt_during_3d_run(
+        ["simulate", "nonlinear", "ws02", "--set", "nonlinear.duration=60", "--out", str(out)], tmp_path)
+    assert code == 130, stderr
+    assert stderr.strip().endswith("railstab: interrupted") and "Traceback" not in stderr, stderr
+    assert stdout == "", stdout
+    assert_untouched(tmp_path, out, files)
+
+
+def test_ctrl_c_with_a_new_out_leaves_nothing(tmp_path):
+    code, _, stderr = interrupt_during_3d_run(
+        ["simulate", "nonlinear", "ws02", "--set", "nonlinear.duration=60", "--out", "new/res"], tmp_path)
+    assert code == 130, stderr
+    assert os.listdir(tmp_path) == []
