@@ -42,7 +42,7 @@ def interrupt_during_3d_run(argv, cwd, timeout=600.0):
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([SOURCE, os.environ.get("PYTHONPATH", "")])}
     child = subprocess.Popen([sys.executable, "-c", CHILD, *argv], cwd=cwd, env=env, text=True,
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    lines, started = [], threading.Event()
+    lines, output, started = [], [], threading.Event()
 
     def read_stderr():
         for line in child.stderr:
@@ -50,21 +50,24 @@ def interrupt_during_3d_run(argv, cwd, timeout=600.0):
             if line.strip() == STARTED:
                 started.set()
 
-    reader = threading.Thread(target=read_stderr, daemon=True)
-    reader.start()
+    readers = [threading.Thread(target=read_stderr, daemon=True),
+               threading.Thread(target=lambda: output.append(child.stdout.read()), daemon=True)]
+    for reader in readers:
+        reader.start()
     try:
         # the first run compiles the kernels (1-2 min, once); the timeout only guards against a hang
         if not started.wait(timeout):
             pytest.fail(f"no 3D run started: {''.join(lines)}")
         time.sleep(0.5)  # inside the time loop
         child.send_signal(signal.SIGINT)
-        out, _ = child.communicate(timeout=60)
+        child.wait(timeout=60)
     finally:
         if child.poll() is None:
             child.kill()
             child.wait()
-    reader.join(timeout=10)
-    return child.returncode, out, "".join(lines)
+    for reader in readers:
+        reader.join(timeout=10)
+    return child.returncode, "".join(output), "".join(lines)
 
 
 def previous_results(folder: Path, command: str) -> dict:

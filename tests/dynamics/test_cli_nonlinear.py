@@ -13,7 +13,7 @@ def test_simulate_two_models_writes_series_summaries_and_figure(tmp_path, capsys
                  "--out", str(out), "--quiet"])
     assert code == 0
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["WS01_summary.json", "WS01_timeseries.csv", "WS01_timeseries.parquet",
+    assert names == [".railstab-run.json", "WS01_summary.json", "WS01_timeseries.csv", "WS01_timeseries.parquet",
                      "WS03_summary.json", "WS03_timeseries.csv", "WS03_timeseries.parquet",
                      "carter_linear.csv", "lateral_response.png", "lateral_responses.csv"]
     summary = json.loads((out / "WS03_summary.json").read_text())
