@@ -184,7 +184,7 @@ class _Plan:
         return RailstabInputError(self.option, self.given, allowed)
 
     def internal(self, name: str):
-        """(kind, pid) of a staging/previous folder made by railstab for this target, else None."""
+        """(kind, pid) of a staging/previous/incoming folder made by railstab for this target, else None."""
         return _internal(self.prefix, name)
 
     def ours(self, path: Path) -> bool:
@@ -196,7 +196,7 @@ class _Plan:
 
 
 def _internal(prefix: str, name: str):
-    match = re.fullmatch(re.escape(prefix) + r"\.(staging|previous)\.(\d+)(?:\.\w+)?", name)
+    match = re.fullmatch(re.escape(prefix) + r"\.(staging|previous|incoming)\.(\d+)(?:\.\w+)?", name)
     return (match[1], int(match[2])) if match else None
 
 
@@ -257,7 +257,7 @@ def _plan(out, option: str) -> _Plan:
     return _Plan(option, given, target, in_place)
 
 
-def _run_entries(plan: _Plan, folder: Path) -> list[str]:
+def _run_entries(folder: Path) -> list[str]:
     """Names in ``folder`` that belong to a run (not railstab's staging folders, not lost+found)."""
     return sorted(n for n in os.listdir(folder)
                   if n != "lost+found" and not _internal(_IN_PLACE_PREFIX, n))
@@ -275,25 +275,34 @@ def _read_marker(folder: Path) -> dict | None:
 
 
 def _recover(plan: _Plan) -> None:
-    """Finish or undo what a killed run left: restore its previous results, drop its staging folder."""
+    """Finish or undo what killed runs left: restore their previous results, drop their staging folders."""
     home = plan.home
     if not home.is_dir():
         return
-    for name in sorted(os.listdir(home)):
+    dead = {}
+    for name in os.listdir(home):
         found = plan.internal(name)
-        if found is None or _alive(found[1]):
-            continue
-        path = home / name
-        if found[0] == "previous" and not plan.in_place and not os.path.lexists(plan.target):
-            os.rename(path, plan.target)  # killed between moving the old run away and the new one in
-        elif found[0] == "previous" and plan.in_place and _read_marker(plan.target) is None:
-            for entry in _run_entries(plan, plan.target):  # a half-moved new run: railstab's own files
-                _remove(plan.target / entry)
-            for entry in os.listdir(path):
-                os.rename(path / entry, plan.target / entry)
-            os.rmdir(path)
-        else:
+        if found is not None and not _alive(found[1]):
+            dead.setdefault(found[1], {})[found[0]] = home / name
+    for pid, left in dead.items():
+        previous = left.get("previous")
+        if plan.in_place and previous is not None:
+            _roll_back_in_place(plan, previous, "incoming" in left)
+        elif previous is not None and not os.path.lexists(plan.target):
+            os.rename(previous, plan.target)  # killed between moving the old run away and the new one in
+        for path in left.values():
             shutil.rmtree(path, ignore_errors=True)
+
+
+def _roll_back_in_place(plan: _Plan, previous: Path, incoming: bool) -> None:
+    """Undo a cut-short in-place switch (see :func:`_switch`): the previous run back, the new one out."""
+    if _read_marker(plan.target) is not None and incoming:
+        return  # the new marker came in last: the new run is complete
+    if incoming:  # every old entry had left: what is in the folder is the new run's
+        for entry in _run_entries(plan.target):
+            _remove(plan.target / entry)
+    for entry in os.listdir(previous):
+        os.rename(previous / entry, plan.target / entry)
 
 
 def _remove(path: Path) -> None:
@@ -308,11 +317,9 @@ def _check_target(plan: _Plan, command: str) -> None:
     target = plan.target
     if not target.exists():
         return
-    if not target.is_dir():
-        raise plan.error("a folder (it is a file)")
     if not os.access(target, os.W_OK | os.X_OK):
         raise plan.error("a folder you can write to")
-    entries = _run_entries(plan, target)
+    entries = _run_entries(target)
     if not entries:
         return
     marker = _read_marker(target)
@@ -412,30 +419,41 @@ def _exchange(first: Path, second: Path) -> bool:
 
 
 def _switch(plan: _Plan, stage: Path) -> None:
-    """Put the complete staged folder in place of the target (see :func:`staged_output_dir`)."""
-    target = plan.target
-    if plan.in_place:
-        previous = target / f"{plan.prefix}.previous.{os.getpid()}"
-        os.mkdir(previous)
-        # the marker leaves first and comes back last: a folder with a marker is always complete
-        for name in sorted(_run_entries(plan, target), key=lambda n: n != RUN_MARKER):
-            os.rename(target / name, previous / name)
-        for name in sorted(os.listdir(stage), key=lambda n: n == RUN_MARKER):
-            os.rename(stage / name, target / name)
-        shutil.rmtree(previous)
-    elif not os.path.lexists(target):
+    """Put the complete staged folder in place of the target (see :func:`staged_output_dir`).
+
+    Whatever stops it half-way (an error, Ctrl-C) puts the previous run back
+    before it propagates; a kill is undone by the next run (:func:`_recover`).
+    """
+    target, pid = plan.target, os.getpid()
+    if not plan.in_place and not os.path.lexists(target):
         os.rename(stage, target)
-    elif _exchange(stage, target):
+    elif not plan.in_place and _exchange(stage, target):
         pass  # the stage now holds the previous run, removed with it
-    else:
-        previous = plan.home / f"{plan.prefix}.previous.{os.getpid()}"
+    elif not plan.in_place:
+        previous = plan.home / f"{plan.prefix}.previous.{pid}"
         os.rename(target, previous)
         try:
             os.rename(stage, target)
-        except OSError:
+        except BaseException:
             os.rename(previous, target)
             raise
         shutil.rmtree(previous, ignore_errors=True)
+    else:
+        previous, incoming = target / f"{plan.prefix}.previous.{pid}", target / f"{plan.prefix}.incoming.{pid}"
+        os.mkdir(previous)
+        try:
+            # the marker leaves first and comes back last: a folder with a marker is always complete
+            for name in sorted(_run_entries(target), key=lambda n: n != RUN_MARKER):
+                os.rename(target / name, previous / name)
+            os.rename(stage, incoming)  # from here on the folder's entries are the new run's
+            for name in sorted(os.listdir(incoming), key=lambda n: n == RUN_MARKER):
+                os.rename(incoming / name, target / name)
+        except BaseException:
+            _roll_back_in_place(plan, previous, incoming.exists())
+            raise
+        finally:
+            shutil.rmtree(previous, ignore_errors=True)
+            shutil.rmtree(incoming, ignore_errors=True)
 
 
 @contextlib.contextmanager
@@ -492,6 +510,7 @@ def staged_output_dir(out_dir: str | os.PathLike, command: str, option: str = "-
             for folder in reversed(created):
                 with contextlib.suppress(OSError):
                     os.rmdir(folder)
+
 
 def csv_text(columns: dict, float_format: str = "%.10g") -> str:
     """CSV text (header line + rows) of equal-length named columns."""

@@ -190,31 +190,53 @@ def test_cross_device_rename_at_the_switch_keeps_the_previous_results(tmp_path, 
     assert snapshot(out) == before and os.listdir(tmp_path) == ["res"]
 
 
-def test_without_exchange_a_kill_between_the_renames_is_undone_by_the_next_run(tmp_path, capsys, monkeypatch):
+KILLED_BETWEEN_RENAMES = """
+import os, sys
+from railstab import io
+from railstab.cli import main
+
+rename = os.rename
+
+def killed_after_moving_the_old_run_away(src, dst):
+    rename(src, dst)
+    if ".previous." in os.fspath(dst):
+        os._exit(9)  # a kill: no Python cleanup
+
+io._exchange = lambda first, second: False
+io.os.rename = killed_after_moving_the_old_run_away
+main(sys.argv[1:])
+"""
+
+
+def test_without_exchange_a_kill_between_the_renames_is_undone_by_the_next_run(tmp_path, capsys):
     out = tmp_path / "res"
-    assert run(capsys, "creep-curve", "--law", "polach", "--points", "11", "--out", out)[0] == 0
+    assert run(capsys, *CREEP, "--out", out)[0] == 0
+    before = snapshot(out)
+    killed = subprocess.run([sys.executable, "-c", KILLED_BETWEEN_RENAMES, *CREEP, "--points", "21", "--out", out],
+                            env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}, capture_output=True)
+    assert killed.returncode == 9, killed.stderr
+    assert not out.exists() and len(os.listdir(tmp_path)) == 2  # the old run away, the new one staged
+    io.check_output_dir(out, "creep-curve")  # what the next run does first
+    assert snapshot(out) == before and os.listdir(tmp_path) == ["res"]
+    assert run(capsys, *CREEP, "--points", "21", "--out", out)[0] == 0
+    assert len((out / "curves.csv").read_text().splitlines()) == 22
+
+
+def test_an_error_during_the_switch_puts_the_previous_run_back(tmp_path, capsys, monkeypatch):
+    out = tmp_path / "res"
+    assert run(capsys, *CREEP, "--out", out)[0] == 0
     before = snapshot(out)
     monkeypatch.setattr(io, "_exchange", lambda first, second: False)
     rename = os.rename
 
-    def killed_after_first(src, dst):
-        rename(src, dst)
-        if ".previous." in os.fspath(dst):
+    def interrupted_at_the_second(src, dst):
+        if ".staging." in os.fspath(src):
             raise KeyboardInterrupt
+        rename(src, dst)
 
-    monkeypatch.setattr(io.os, "rename", killed_after_first)
-    with monkeypatch.context() as patch:  # the process dies: no cleanup of its hidden folders
-        patch.setattr(io, "_alive", lambda pid: False)
-        patch.setattr(io.shutil, "rmtree", lambda *a, **k: None)
-        assert run(capsys, *CREEP, "--points", "21", "--out", out)[0] == 130
-    assert not out.exists()
-    monkeypatch.setattr(io.os, "rename", rename)
-    monkeypatch.setattr(io, "_alive", lambda pid: False)
-    io.check_output_dir(out, "creep-curve")  # the next run restores the previous results first
-    assert snapshot(out) == before
-    assert run(capsys, *CREEP, "--points", "21", "--out", out)[0] == 0
-    assert os.listdir(tmp_path) == ["res"]
-    assert len((out / "curves.csv").read_text().splitlines()) == 22
+    monkeypatch.setattr(io.os, "rename", interrupted_at_the_second)
+    assert run(capsys, *CREEP, "--points", "21", "--out", out)[0] == 130
+    assert snapshot(out) == before and os.listdir(tmp_path) == ["res"]
 
 
 def test_stale_staging_folders_of_dead_processes_are_removed(tmp_path, capsys):
@@ -229,20 +251,44 @@ def test_stale_staging_folders_of_dead_processes_are_removed(tmp_path, capsys):
     assert sorted(os.listdir(tmp_path)) == sorted(["res", live.name])
 
 
-def test_interrupted_in_place_switch_is_rolled_back(tmp_path, monkeypatch):
+@pytest.mark.parametrize("phase", ["old run leaving", "new run coming in"])
+def test_a_killed_in_place_switch_is_rolled_back_by_the_next_run(tmp_path, phase):
     with tmpfs(tmp_path / "volume") as volume:
         with io.staged_output_dir(volume, "creep-curve") as stage:
-            (stage / "old.csv").write_text("old")
+            (stage / "a.csv").write_text("old")
+            (stage / "b.csv").write_text("old")
         before = snapshot(volume)
         dead = dead_pid()
-        previous = volume / f".railstab.previous.{dead}"  # the old run moved away, half the new one in
+        previous = volume / f".railstab.previous.{dead}"
         previous.mkdir()
-        for name in os.listdir(volume):
-            if not name.startswith(".railstab."):
-                os.rename(volume / name, previous / name)
-        (volume / "new.csv").write_text("new")
+        os.rename(volume / io.RUN_MARKER, previous / io.RUN_MARKER)
+        os.rename(volume / "a.csv", previous / "a.csv")
+        if phase == "new run coming in":
+            os.rename(volume / "b.csv", previous / "b.csv")
+            incoming = volume / f".railstab.incoming.{dead}"
+            incoming.mkdir()
+            (volume / "a.csv").write_text("new")
+            (incoming / io.RUN_MARKER).write_text('{"command": "creep-curve"}')
+        else:
+            (volume / f".railstab.staging.{dead}.abc").mkdir()
         io.check_output_dir(volume, "creep-curve")
         assert snapshot(volume) == before
+
+
+def test_an_error_during_an_in_place_switch_puts_the_previous_run_back(tmp_path, capsys, monkeypatch):
+    with tmpfs(tmp_path / "volume") as volume:
+        assert run(capsys, *CREEP, "--out", volume)[0] == 0
+        before = snapshot(volume)
+        rename = os.rename
+
+        def interrupted_coming_in(src, dst):
+            if ".incoming." in os.fspath(src) and os.path.basename(src) == "curves.png":
+                raise KeyboardInterrupt
+            rename(src, dst)
+
+        monkeypatch.setattr(io.os, "rename", interrupted_coming_in)
+        assert run(capsys, *CREEP, "--points", "21", "--out", volume)[0] == 130
+        assert snapshot(volume) == before and not any(n.startswith(".railstab.") for n in os.listdir(volume))
 
 
 def test_writes_outside_the_staged_folder_are_refused(tmp_path):
