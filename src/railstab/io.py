@@ -158,8 +158,9 @@ def _alive(pid: int) -> bool:
 class _Plan:
     """Where a results folder goes and how it is switched in.
 
-    ``in_place``: the folder itself cannot be renamed (a mount point, or the
-    working directory or one above it), so it is staged inside itself.
+    ``in_place``: the folder itself cannot be renamed (a mount point, the
+    working directory or one above it, or in a folder we may not write), so it
+    is staged inside itself.
     """
 
     option: str
@@ -253,7 +254,8 @@ def _plan(out, option: str) -> _Plan:
         cwd = Path(os.getcwd())
     except OSError:  # the working directory was removed
         cwd = None
-    in_place = target.exists() and (_is_mount_point(target) or (cwd is not None and _inside(cwd, target)))
+    in_place = target.exists() and (_is_mount_point(target) or (cwd is not None and _inside(cwd, target))
+                                    or not os.access(target.parent, os.W_OK | os.X_OK))
     return _Plan(option, given, target, in_place)
 
 
@@ -471,8 +473,8 @@ def staged_output_dir(out_dir: str | os.PathLike, command: str, option: str = "-
     undone by the next run).  The previous results folder goes as a whole, so a
     folder holds one run (no stale figure of an earlier run).
 
-    When ``out_dir`` cannot be renamed (a mount point, or the working directory
-    or one above it) the staging folder is made inside it and the entries are
+    When ``out_dir`` cannot be renamed (a mount point, the working directory or
+    one above it, or its parent folder is not writable) the staging folder is made inside it and the entries are
     moved one by one, the old marker first and the new marker last: a reader
     that trusts only a folder with a marker never sees a mix, but the folder is
     briefly incomplete, and a kill during the moves is rolled back (old run

@@ -8,10 +8,14 @@ import contextlib
 import errno
 import json
 import os
+import shutil
 import subprocess
 import sys
+import tempfile
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from railstab import io
 from railstab.cli import main
@@ -312,3 +316,50 @@ def test_write_errors_outside_the_output_folder_are_not_blamed_on_it(tmp_path):
         with io.staged_output_dir(tmp_path / "res", "creep-curve"):
             open(tmp_path / "missing-input.csv")
     assert os.listdir(tmp_path) == []
+
+
+def test_a_folder_in_a_parent_one_may_not_write_is_staged_inside_it(tmp_path, capsys, monkeypatch):
+    out = tmp_path / "res"
+    out.mkdir()
+    access, mkdtemp = os.access, io.tempfile.mkdtemp
+
+    def parent_denied(path, mode, **kwargs):
+        return False if os.fspath(path) == str(tmp_path) else access(path, mode, **kwargs)
+
+    def denied_in_parent(*args, **kwargs):
+        if os.fspath(kwargs["dir"]) == str(tmp_path):
+            raise OSError(errno.EACCES, os.strerror(errno.EACCES), os.fspath(kwargs["dir"]))
+        return mkdtemp(*args, **kwargs)
+
+    monkeypatch.setattr(io.os, "access", parent_denied)
+    monkeypatch.setattr(io.tempfile, "mkdtemp", denied_in_parent)
+    for points in ("11", "21"):
+        assert run(capsys, "creep-curve", "--law", "polach", "--points", points, "--out", out)[0] == 0
+        assert len((out / "curves.csv").read_text().splitlines()) == int(points) + 1
+    assert os.listdir(tmp_path) == ["res"] and not any(n.startswith(".railstab.") for n in os.listdir(out))
+
+
+NAME_PARTS = st.sampled_from(["a", "res", "..", ".", "", " ", "é", "x" * 120, "\0", "~", "-", ".res.staging.1.x"])
+
+
+@settings(max_examples=60, deadline=None)
+@given(parts=st.lists(NAME_PARTS, min_size=1, max_size=4))
+def test_any_out_path_writes_exactly_the_folder_it_names_or_nothing(parts):
+    """Only ``realpath(--out)`` gets files (the run's, all of them), or one input error and no change."""
+    with tempfile.TemporaryDirectory() as top:
+        root = os.path.join(top, "d1", "d2", "d3", "d4", "root")  # four ".." stay inside top
+        os.makedirs(root)
+        with open(os.path.join(root, "file"), "w") as handle:
+            handle.write("mine")
+        given_path = os.path.join(root, *parts)
+        before = snapshot(top)
+        try:
+            with io.staged_output_dir(given_path, "creep-curve") as stage:
+                io.write_text_atomic(stage / "x.csv", "1\n")
+        except RailstabInputError:
+            assert snapshot(top) == before
+            return
+        target = os.path.relpath(os.path.realpath(given_path), top)
+        added = {k: v for k, v in snapshot(top).items() if k not in before}
+        assert sorted(added) == sorted(os.path.join(target, n) for n in (io.RUN_MARKER, "x.csv"))
+        assert all(snapshot(top)[k] == v for k, v in before.items())
