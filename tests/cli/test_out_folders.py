@@ -194,6 +194,22 @@ def test_cross_device_rename_at_the_switch_keeps_the_previous_results(tmp_path, 
     assert snapshot(out) == before and os.listdir(tmp_path) == ["res"]
 
 
+def test_a_rerun_is_switched_in_by_one_exchange(tmp_path, capsys, monkeypatch):
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    if not io._exchange(tmp_path / "a", tmp_path / "b"):
+        pytest.skip("no renameat2(RENAME_EXCHANGE) here")
+    out = tmp_path / "res"
+    assert run(capsys, *CREEP, "--out", out)[0] == 0
+    swaps = []
+    exchange = io._exchange
+    monkeypatch.setattr(io, "_exchange", lambda first, second: swaps.append(second) or exchange(first, second))
+    monkeypatch.setattr(io.os, "rename", lambda *a: pytest.fail(f"renamed {a}: not one step"))
+    assert run(capsys, *CREEP, "--points", "21", "--out", out)[0] == 0
+    assert swaps == [out] and len((out / "curves.csv").read_text().splitlines()) == 22
+    assert sorted(os.listdir(tmp_path)) == ["a", "b", "res"]
+
+
 KILLED_BETWEEN_RENAMES = """
 import os, sys
 from railstab import io
