@@ -81,7 +81,7 @@ class AnalysisResult:
             out["nonlinear"] = self.ws_runs.summary()
         return out
 
-    def write(self, out_dir, figures: bool = True, progress: bool = False) -> dict:
+    def write(self, out_dir, figures: bool = True, progress: bool = False, command: str = "analyze") -> dict:
         """Write the results folder ``out_dir``: every section, ``results.json``, ``report.html``.
 
         Parameters
@@ -92,6 +92,8 @@ class AnalysisResult:
             Also draw the PNG figures.
         progress : bool
             Announce the writing on stderr (it takes seconds with the figures).
+        command : str
+            The command recorded as the folder's owner (``railstab analyze``'s by default).
 
         Returns
         -------
@@ -111,7 +113,7 @@ class AnalysisResult:
 
             sections["nonlinear"] = lambda folder: write_nonlinear_section(self.ws_runs, folder, figures)
         announce(WRITE_PHASE, progress)
-        return write_results_folder(out_dir, self.config, sections)
+        return write_results_folder(out_dir, self.config, sections, command)
 
 
 def header_line(config: Config) -> str:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 import sys
 
-from railstab.cli.common import add_config_arguments, config_from_args, print_json
+from railstab.cli.common import add_config_arguments, add_out_argument, check_out, config_from_args, print_json
 from railstab.creep.names import LAW_NAMES
 from railstab.errors import RailstabInputError
 
@@ -20,7 +20,7 @@ def register(subparsers) -> None:
     parser.add_argument("--method", choices=("both", "continuation"), default="both",
                         help="'both' (default): continuation and the ramp-down check; 'continuation' alone")
     parser.add_argument("--creep-law", choices=sorted(LAW_NAMES), default=None, help="creep law (default SHE)")
-    parser.add_argument("--out", default="railstab-out", help="output folder (default ./railstab-out)")
+    add_out_argument(parser, "bifurcation")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.add_argument("--quiet", action="store_true", help="no progress bars or notices on stderr")
     parser.set_defaults(func=run_bifurcation)
@@ -51,6 +51,7 @@ def run_bifurcation(args) -> int:
         low, high, step = parse_speeds(args.speeds)
         settings = dataclasses.replace(settings, speed_min=low, speed_max=high, speed_step=step)
     methods = {"both": ("continuation", "ramp-down"), "continuation": ("continuation",)}[args.method]
+    check_out(args)
     announce_compilation(flow_kernel, not args.quiet, BIFURCATION_COMPILE_TIME)
     result = bifurcation_diagram(model, settings, methods, progress=not args.quiet and sys.stderr.isatty())
     from railstab.report.bifurcation_outputs import write_bifurcation_section
@@ -58,7 +59,7 @@ def run_bifurcation(args) -> int:
 
     summary = result.to_dict()
     write_results_folder(args.out, config, {
-        "bifurcation": lambda folder: write_bifurcation_section(result, folder)})
+        "bifurcation": lambda folder: write_bifurcation_section(result, folder)}, args.out_command)
     if args.json:
         print_json(summary)
         return 0
