@@ -27,18 +27,26 @@ from railstab.analysis.bifurcation import (
 from railstab.dynamics.carter_nonlinear import FLANGE_FIELDS, FlangedWheelset, FlangedWheelsetSystem
 from railstab.errors import RailstabInputError
 from railstab.params.fields import FieldSpec, resolve_name, validate_fields
+from railstab.params.limits import check_memory
+
+#: Memory of one ramp-down speed: the speed, amplitude and decay ratio, and a final
+#: state of the flanged wheelset (four states) [B].
+RAMP_BYTES_PER_SPEED = 8 * (3 + 4)
 
 SETTINGS_FIELDS: dict[str, FieldSpec] = {
     spec.name: spec
     for spec in [
-        FieldSpec("speed_min", "m/s", "V_min", "lowest speed of the diagram", lower=0.0, lower_open=True),
-        FieldSpec("speed_max", "m/s", "V_max", "highest speed of the diagram", lower=0.0, lower_open=True),
-        FieldSpec("speed_step", "m/s", "dV", "speed decrement of the ramp-down", lower=0.0, lower_open=True),
-        FieldSpec("settle_time", "s", "t_s", "settling time at each ramp-down speed", lower=0.0, lower_open=True),
+        FieldSpec("speed_min", "m/s", "V_min", "lowest speed of the diagram", lower=0.0, lower_open=True,
+                  upper=200.0),
+        FieldSpec("speed_max", "m/s", "V_max", "highest speed of the diagram", lower=0.0, lower_open=True,
+                  upper=200.0),
+        FieldSpec("speed_step", "m/s", "dV", "speed decrement of the ramp-down", lower=1e-3, upper=50.0),
+        FieldSpec("settle_time", "s", "t_s", "settling time at each ramp-down speed", lower=0.0, lower_open=True,
+                  upper=1e3),
         FieldSpec("measure_time", "s", "t_m", "measuring window at each ramp-down speed", lower=0.0,
-                  lower_open=True),
+                  lower_open=True, upper=1e3),
         FieldSpec("hunting_threshold", "m", "y_min", "amplitude that counts as hunting in the ramp-down",
-                  lower=0.0, lower_open=True),
+                  lower=0.0, lower_open=True, upper=0.1),
         FieldSpec("max_amplitude", "m", "y_max", "stop the continuation beyond this amplitude", lower=0.0,
                   lower_open=True, upper=0.1),
         FieldSpec("max_orbits", "-", "n", "largest number of orbits on the branch", lower=2, upper=5000),
@@ -65,6 +73,8 @@ class BifurcationSettings:
         if self.speed_max <= self.speed_min:
             raise RailstabInputError("bifurcation.speed_max", self.speed_max,
                                      f"a speed > speed_min = {self.speed_min:g} m/s")
+        check_memory("bifurcation.speed_step", self.speed_step, (self.speed_max - self.speed_min) / self.speed_step,
+                     RAMP_BYTES_PER_SPEED, "ramp-down speeds")
 
     @property
     def ramp_speeds(self) -> np.ndarray:
@@ -87,6 +97,24 @@ def bifurcation_inputs(config) -> tuple[FlangedWheelset, BifurcationSettings]:
     real profiles (:func:`railstab.profiles.nonlinear.flanged_wheelset`), from the
     elastic contact geometry or, with ``contact_geometry = "rigid"``, the rigid one.
     """
+    conical, model_keys, settings, geometry = bifurcation_table(config)
+    if "profiles" not in config.extra:
+        return conical, settings
+    from railstab.profiles.nonlinear import flanged_wheelset
+    from railstab.profiles.settings import track_from_config
+
+    model = flanged_wheelset(config.wheelset, track_from_config(config), geometry=geometry or "elastic",
+                             **FlangedWheelset.fields_from_table(model_keys))
+    return model, settings
+
+
+def bifurcation_table(config) -> tuple[FlangedWheelset, dict, BifurcationSettings, str | None]:
+    """Every key and value of a config's ``[bifurcation]`` table checked, without the profile work.
+
+    Returns the conical model, the model keys, the settings and the contact
+    geometry (None: the default); :func:`bifurcation_inputs` builds the model of
+    real profiles from them.  ``railstab config check`` runs this.
+    """
     table = dict(config.extra.get("bifurcation", {}))
     known = {**SETTINGS_FIELDS, **FLANGE_FIELDS, "creep_law": None, "contact_geometry": None}
     for key in table:
@@ -94,17 +122,16 @@ def bifurcation_inputs(config) -> tuple[FlangedWheelset, BifurcationSettings]:
     geometry = table.pop("contact_geometry", None)
     model_keys = {k: v for k, v in table.items() if k not in SETTINGS_FIELDS}
     settings = BifurcationSettings.from_table(table)
-    if "profiles" not in config.extra:
-        if geometry is not None:
+    if geometry is not None:
+        if "profiles" not in config.extra:
             raise RailstabInputError("bifurcation.contact_geometry", geometry,
                                      "only with a [profiles] table (the default model has no profiles)")
-        return FlangedWheelset.from_config(config, model_keys), settings
-    from railstab.profiles.nonlinear import flanged_wheelset
-    from railstab.profiles.settings import track_from_config
+        from railstab.profiles.nonlinear import CONTACT_GEOMETRIES
 
-    model = flanged_wheelset(config.wheelset, track_from_config(config), geometry=geometry or "elastic",
-                             **FlangedWheelset.fields_from_table(model_keys))
-    return model, settings
+        if geometry not in CONTACT_GEOMETRIES:
+            raise RailstabInputError("bifurcation.contact_geometry", geometry,
+                                     f"one of {', '.join(CONTACT_GEOMETRIES)}")
+    return FlangedWheelset.from_config(config, model_keys), model_keys, settings, geometry
 
 
 @dataclass(frozen=True)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from railstab.analysis.config_tables import validate_config
 from railstab.errors import RailstabInputError
 from railstab.io import dumps_json
 from railstab.params import Config, load_config
@@ -24,8 +25,10 @@ def add_config_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def config_from_args(args: argparse.Namespace) -> Config:
-    """Load CONFIG and apply the ``--set`` overrides."""
-    return load_config(args.config).with_overrides(args.overrides)
+    """Load CONFIG, apply the ``--set`` overrides and validate every table (before any work)."""
+    config = load_config(args.config).with_overrides(args.overrides)
+    validate_config(config)
+    return config
 
 
 def print_json(data) -> None:

@@ -63,7 +63,8 @@ FLANGE_FIELDS: dict[str, FieldSpec] = {
     for spec in [
         FieldSpec("flange_clearance", "m", "delta", "lateral play before flange contact", lower=0.0,
                   lower_open=True, upper=0.05),
-        FieldSpec("flange_stiffness", "N/m", "k_f", "lateral stiffness of the flange contact", lower=0.0),
+        FieldSpec("flange_stiffness", "N/m", "k_f", "lateral stiffness of the flange contact", lower=0.0,
+                  upper=1e10),
         FieldSpec("friction", "-", "mu", "coefficient of friction of the creep law", lower=0.0,
                   lower_open=True, upper=2.0),
         FieldSpec("flange_root_clearance", "m", "y_r", "lateral displacement where the flange root "

@@ -28,9 +28,17 @@ from dataclasses import dataclass, fields
 from railstab.contact.pair import TANGENTIAL_GAP_RULES
 from railstab.errors import RailstabInputError
 from railstab.params.fields import FieldSpec, resolve_name, validate_fields
+from railstab.params.limits import check_time_steps
 
-_POS = dict(lower=0.0, lower_open=True)
-_NONNEG = dict(lower=0.0)
+# Plausibility limits: far beyond any wheelset, and finite, so that no value overflows
+# the kernel's arithmetic or its step count.
+_PENALTY = dict(lower=0.0, lower_open=True, upper=1e12)
+_DAMPING = dict(lower=0.0, upper=1e9)
+_STIFFNESS = dict(lower=0.0, upper=1e10)
+_PROFILE_LENGTH = dict(lower=0.0, lower_open=True, upper=0.5)
+#: Shortest integration step [s]: 1e-7 s resolves contact stiffnesses up to 1e12 N/m
+#: on a 1000 kg wheelset many times over; shorter steps only add round-off.
+MIN_TIME_STEP = 1e-7
 
 #: Tangential-gap updates of railstab.contact (:data:`railstab.contact.pair.TANGENTIAL_GAP_RULES`).
 TANGENTIAL_GAP_UPDATES = tuple(TANGENTIAL_GAP_RULES)
@@ -53,38 +61,42 @@ NONLINEAR_FIELDS: dict[str, FieldSpec] = {
     for spec in [
         FieldSpec("speed", "m/s", "V", "constant forward speed (prescribed longitudinal motion)",
                   lower=0.0, lower_open=True, upper=200.0),
-        FieldSpec("normal_penalty", "N/m", "epsilon_N", "normal contact penalty factor", **_POS),
-        FieldSpec("tangential_penalty", "N/m", "epsilon_T", "tangential contact penalty factor", **_POS),
+        FieldSpec("normal_penalty", "N/m", "epsilon_N", "normal contact penalty factor", **_PENALTY),
+        FieldSpec("tangential_penalty", "N/m", "epsilon_T", "tangential contact penalty factor", **_PENALTY),
         FieldSpec("friction_coefficient", "-", "mu", "Coulomb friction coefficient", lower=0.0, upper=2.0),
         FieldSpec("normal_damping", "N s/m", "c_N", "normal contact damping (0: none, as in the paper)",
-                  **_NONNEG),
+                  **_DAMPING),
         FieldSpec("tangential_damping", "N s/m", "c_T",
-                  "tangential contact damping on the slip velocity (0: none, as in the paper)", **_NONNEG),
-        FieldSpec("vertical_load", "N", "P", "constant downward load on the axle (both wheels)", **_NONNEG),
-        FieldSpec("gravity", "m/s^2", "g", "gravitational acceleration", **_NONNEG),
+                  "tangential contact damping on the slip velocity (0: none, as in the paper)", **_DAMPING),
+        FieldSpec("vertical_load", "N", "P", "constant downward load on the axle (both wheels)", lower=0.0,
+                  upper=1e7),
+        FieldSpec("gravity", "m/s^2", "g", "gravitational acceleration", lower=0.0, upper=100.0),
         FieldSpec("initial_lateral_offset", "m", "y0", "initial lateral displacement", lower=-0.05,
                   upper=0.05),
         FieldSpec("initial_yaw", "rad", "psi0", "initial yaw angle", lower=-0.05, upper=0.05),
         FieldSpec("duration", "s", "t_end", "simulated time", lower=0.0, lower_open=True, upper=1e4),
-        FieldSpec("time_step", "s", "dt", "integration time step", lower=0.0, lower_open=True, upper=0.01),
-        FieldSpec("output_step", "s", "dt_out", "sampling interval of the outputs", **_POS),
-        FieldSpec("rail_radius", "m", "R_rail", "radius of the circular rail cross-section", **_POS),
+        FieldSpec("time_step", "s", "dt", "integration time step", lower=MIN_TIME_STEP, upper=0.01),
+        FieldSpec("output_step", "s", "dt_out", "sampling interval of the outputs", lower=MIN_TIME_STEP,
+                  upper=1e4),
+        FieldSpec("rail_radius", "m", "R_rail", "radius of the circular rail cross-section", **_PROFILE_LENGTH),
         FieldSpec("flange_clearance", "m", "c_f", "lateral play from centred to flank contact",
                   lower=0.0, lower_open=True, upper=0.05),
         FieldSpec("flange_angle", "rad", "alpha_f", "flank angle to the axle (70 deg = 1.2217 rad)",
                   lower=0.2, upper=1.5),
-        FieldSpec("flange_height", "m", "h_f", "flange height above the nominal rolling radius", **_POS),
-        FieldSpec("tread_width", "m", "w_t", "tread extent on the field side of the nominal contact", **_POS),
-        FieldSpec("lateral_damping", "N s/m", "c_y", "lateral suspension damping to the frame", **_NONNEG),
-        FieldSpec("yaw_damping", "N m s/rad", "c_psi", "yaw suspension damping to the frame", **_NONNEG),
-        FieldSpec("bump_stop_clearance", "m", "c_b", "lateral play before the bump stop acts", **_NONNEG),
+        FieldSpec("flange_height", "m", "h_f", "flange height above the nominal rolling radius", **_PROFILE_LENGTH),
+        FieldSpec("tread_width", "m", "w_t", "tread extent on the field side of the nominal contact",
+                  **_PROFILE_LENGTH),
+        FieldSpec("lateral_damping", "N s/m", "c_y", "lateral suspension damping to the frame", **_DAMPING),
+        FieldSpec("yaw_damping", "N m s/rad", "c_psi", "yaw suspension damping to the frame", **_DAMPING),
+        FieldSpec("bump_stop_clearance", "m", "c_b", "lateral play before the bump stop acts", lower=0.0,
+                  upper=0.1),
         FieldSpec("bump_stop_stiffness", "N/m", "k_b", "lateral bump-stop stiffness beyond c_b (0: none)",
-                  **_NONNEG),
+                  **_STIFFNESS),
         FieldSpec("vertical_stiffness", "N/m", "k_z",
-                  "vertical suspension stiffness to the frame (unloaded at the centred settled height)", **_NONNEG),
-        FieldSpec("vertical_damping", "N s/m", "c_z", "vertical suspension damping to the frame", **_NONNEG),
-        FieldSpec("roll_stiffness", "N m/rad", "k_phi", "roll suspension stiffness to the frame", **_NONNEG),
-        FieldSpec("roll_damping", "N m s/rad", "c_phi", "roll suspension damping to the frame", **_NONNEG),
+                  "vertical suspension stiffness to the frame (unloaded at the centred settled height)", **_STIFFNESS),
+        FieldSpec("vertical_damping", "N s/m", "c_z", "vertical suspension damping to the frame", **_DAMPING),
+        FieldSpec("roll_stiffness", "N m/rad", "k_phi", "roll suspension stiffness to the frame", **_STIFFNESS),
+        FieldSpec("roll_damping", "N m s/rad", "c_phi", "roll suspension damping to the frame", **_DAMPING),
     ]
 }
 
@@ -203,6 +215,7 @@ class NonlinearParams:
         if self.output_step < self.time_step:
             raise RailstabInputError("nonlinear.output_step", self.output_step,
                                      f"a value >= time_step ({self.time_step:g} s)")
+        check_time_steps("nonlinear.time_step", self.time_step, self.duration, self.time_step)
 
     @property
     def output_stride(self) -> int:

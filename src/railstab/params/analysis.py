@@ -7,6 +7,10 @@ from dataclasses import dataclass
 
 from railstab.errors import RailstabInputError
 from railstab.params.fields import FieldSpec, resolve_name, validate_fields
+from railstab.params.limits import check_time_steps
+
+#: Most time responses of one analysis (each is a time simulation).
+MAX_RESPONSE_SPEEDS = 100
 
 ANALYSIS_FIELDS: dict[str, FieldSpec] = {
     spec.name: spec
@@ -19,8 +23,8 @@ ANALYSIS_FIELDS: dict[str, FieldSpec] = {
                   lower=-0.1, upper=0.1),
         FieldSpec("duration", "s", "t_end", "duration of the time responses", lower=0.0, lower_open=True,
                   upper=1e4),
-        FieldSpec("output_step", "s", "dt_out", "time step of the written responses", lower=0.0,
-                  lower_open=True),
+        FieldSpec("output_step", "s", "dt_out", "time step of the written responses", lower=1e-6,
+                  upper=1e4),
     ]
 }
 
@@ -65,12 +69,15 @@ class AnalysisSettings:
         speeds = self.response_speeds
         if isinstance(speeds, (int, float)):
             speeds = (speeds,)
-        if not isinstance(speeds, (list, tuple)) or not speeds:
-            raise RailstabInputError("analysis.response_speeds", speeds, "a non-empty list of speeds > 0 [m/s]")
-        speed_spec = FieldSpec("response_speeds", "m/s", "V", "", lower=0.0, lower_open=True)
+        if not isinstance(speeds, (list, tuple)) or not 0 < len(speeds) <= MAX_RESPONSE_SPEEDS:
+            raise RailstabInputError("analysis.response_speeds", speeds,
+                                     f"a list of 1 to {MAX_RESPONSE_SPEEDS} speeds > 0 [m/s]")
+        speed_spec = FieldSpec("response_speeds", "m/s", "V", "", lower=0.0, lower_open=True, upper=1e3)
         object.__setattr__(self, "response_speeds", tuple(speed_spec.check(v, "analysis.") for v in speeds))
         if self.output_step > self.duration:
             raise RailstabInputError("analysis.output_step", self.output_step, f"a step <= duration = {self.duration:g} s")
+        check_time_steps("analysis.output_step", self.output_step, self.duration, self.output_step,
+                         what="output samples")
 
     def to_dict(self) -> dict:
         out = dataclasses.asdict(self)

@@ -22,15 +22,15 @@ import tomli_w
 from railstab.errors import RailstabInputError
 from railstab.params.analysis import AnalysisSettings
 from railstab.params.fields import resolve_name
+from railstab.params.limits import check_structure, read_input_text
 from railstab.params.wheelset import WheelsetParams
 
 DEFAULT_PRESET = "table1"
 
-#: Tables a config may hold besides [wheelset] and [analysis]; each is validated by
-#: the package that uses it (nonlinear: railstab.dynamics, bifurcation:
-#: railstab.analysis.nonlinear_critical_speed, profiles: railstab.profiles,
-#: creep: railstab.creep, sweep: railstab.analysis.sweep).
-OTHER_TABLES = ("nonlinear", "bifurcation", "profiles", "creep", "sweep")
+#: Tables a config may hold besides [wheelset] and [analysis]: those a command
+#: reads.  Each is validated by the package that reads it; the registry of their
+#: validators is :data:`railstab.analysis.config_tables.CONFIG_TABLES`.
+OTHER_TABLES = ("nonlinear", "bifurcation", "profiles")
 
 
 @dataclass(frozen=True)
@@ -80,15 +80,16 @@ class Config:
             table, dot, name = key.rpartition(".")
             table = table if dot else "wheelset"
             if table == "wheelset":
-                changed = config.wheelset.replace(**{name: _parse_value(value)})
+                changed = config.wheelset.replace(**{name: _parse_value(value, "--set " + key)})
                 config = dataclasses.replace(config, wheelset=changed)
             elif table == "analysis":
-                changed = AnalysisSettings.from_dict({name: _parse_value(value)}, base=config.analysis)
+                changed = AnalysisSettings.from_dict({name: _parse_value(value, "--set " + key)},
+                                                     base=config.analysis)
                 config = dataclasses.replace(config, analysis=changed)
             else:
                 _check_table_name(table)
                 extra = {k: dict(v) for k, v in config.extra.items()}
-                extra.setdefault(table, {})[name] = _parse_value(value)
+                extra.setdefault(table, {})[name] = _parse_value(value, "--set " + key)
                 config = dataclasses.replace(config, extra=extra)
         return config
 
@@ -98,12 +99,37 @@ def _check_table_name(name: str) -> None:
     resolve_name(name, known, "table ")
 
 
-def _parse_value(text: str):
-    """A TOML value (number, list, string) from the command line."""
+def _parse_value(text: str, field: str):
+    """A TOML value (number, list, string) from the command line, of limited depth and size."""
     try:
-        return tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
-        return text
+        value = _parse_toml(f"v = {text}", field)["v"]
+    except RailstabInputError as error:
+        if error.allowed.startswith("valid TOML"):
+            return text  # a bare word: the field validates it as a string
+        raise
+    check_structure(value, field)
+    return value
+
+
+def _parse_toml(text: str, field: str) -> dict:
+    """``tomllib.loads`` with every failure as an input error naming ``field``.
+
+    Besides syntax errors, tomllib raises ``RecursionError`` for arrays or inline
+    tables nested about a thousand deep and ``ValueError`` for integers of more
+    than 4300 digits.
+    """
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise RailstabInputError(field, _quoted(text), f"valid TOML ({exc})") from None
+    except RecursionError:
+        raise RailstabInputError(field, _quoted(text), "tables and arrays nested at most a few levels deep") from None
+    except ValueError as exc:
+        raise RailstabInputError(field, _quoted(text), f"TOML with numbers of sensible size ({exc})") from None
+
+
+def _quoted(text: str, width: int = 40) -> str:
+    return text if len(text) <= width else f"{text[:width]}... ({len(text)} characters)"
 
 
 def list_presets() -> list[str]:
@@ -164,14 +190,14 @@ def load_config(path_or_preset: str | os.PathLike | None = None) -> Config:
     if path.suffix != ".toml" and text_name in list_presets():
         source, text = f"preset:{text_name}", preset_text(text_name)
     else:
-        try:
-            text, source = path.read_text(), str(path)
-        except (OSError, UnicodeDecodeError) as exc:
-            allowed = f"a readable TOML file or a preset ({', '.join(list_presets())})"
-            raise RailstabInputError("config", text_name, f"{allowed}; {exc.__class__.__name__}") from None
+        if not path.exists():
+            raise RailstabInputError("config", text_name,
+                                     f"an existing TOML file or a preset ({', '.join(list_presets())})")
+        text, source = read_input_text(path, "config"), str(path)
     try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise RailstabInputError("config", text_name, f"valid TOML ({exc})") from None
+        data = _parse_toml(text, "config")
+    except RailstabInputError as error:
+        raise RailstabInputError("config", text_name, error.allowed) from None
+    check_structure(data, f"config {text_name}")
     return config_from_dict(data, source)
 

@@ -44,22 +44,29 @@ class FieldSpec:
     def check(self, value: object, where: str = "") -> float:
         """Return ``value`` as a float, or raise :class:`RailstabInputError`."""
         label = f"{where}{self.name}"
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            try:
-                value_f = float(value)  # strings from --set
-            except (TypeError, ValueError):
-                raise RailstabInputError(label, value, self.allowed()) from None
-            if isinstance(value, bool) or not isinstance(value, str):
-                raise RailstabInputError(label, value, self.allowed())
-        else:
-            value_f = float(value)
+        if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+            raise RailstabInputError(label, _shown(value), self.allowed())
+        try:
+            value_f = float(value)  # strings from --set; an int of 400 digits overflows
+        except (ValueError, OverflowError):
+            raise RailstabInputError(label, _shown(value), self.allowed()) from None
         if not math.isfinite(value_f):
-            raise RailstabInputError(label, value, self.allowed())
+            raise RailstabInputError(label, _shown(value), self.allowed())
         too_low = value_f <= self.lower if self.lower_open else value_f < self.lower
         too_high = value_f >= self.upper if self.upper_open else value_f > self.upper
         if too_low or too_high:
-            raise RailstabInputError(label, value, self.allowed())
+            raise RailstabInputError(label, _shown(value), self.allowed())
         return value_f
+
+
+def _shown(value: object, width: int = 40) -> object:
+    """``value`` for an error message: a huge integer or string cut to ``width`` characters."""
+    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 128:
+        return f"<an integer of about {int(value.bit_length() * math.log10(2)) + 1} digits>"
+    text = str(value)
+    if len(text) <= width:
+        return value
+    return f"{text[:width // 2]}...{text[-8:]} ({len(text)} characters)"
 
 
 def resolve_name(name: str, specs: dict[str, FieldSpec], where: str = "") -> str:

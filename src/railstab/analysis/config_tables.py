@@ -1,0 +1,55 @@
+"""Every table a config may hold besides ``[wheelset]`` and ``[analysis]``, with its validator.
+
+The config loader (:mod:`railstab.params.config`) validates ``[wheelset]`` and
+``[analysis]`` itself and keeps the other tables for the packages that read them.
+Each validator here is the function the commands call when they read their
+table, so :func:`validate_config` (run by ``railstab config check`` and whenever
+the command line loads a config) reports an unknown key or a bad value in any
+table exactly as the command reading it would, before any work starts.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+# The validators import their packages when a config has their table, so that a
+# command that needs no nonlinear model does not pay for importing one.
+
+
+def _nonlinear(config) -> None:
+    from railstab.dynamics.params import nonlinear_params_from_config
+
+    nonlinear_params_from_config(config)
+
+
+def _bifurcation(config) -> None:
+    from railstab.analysis.nonlinear_critical_speed import bifurcation_table
+
+    bifurcation_table(config)
+
+
+def _profiles(config) -> None:
+    from railstab.profiles.settings import track_from_config
+
+    track_from_config(config)
+
+
+#: Table name -> validator(config), raising :class:`~railstab.errors.RailstabInputError`.
+#: The names are :data:`railstab.params.config.OTHER_TABLES`.
+CONFIG_TABLES: dict[str, Callable] = {
+    "nonlinear": _nonlinear,
+    "bifurcation": _bifurcation,
+    "profiles": _profiles,
+}
+
+
+def validate_config(config) -> None:
+    """Check every table of ``config`` with the validator of the command that reads it.
+
+    Raises
+    ------
+    RailstabInputError
+        The first unknown key or invalid value, named as ``table.key``.
+    """
+    for name in config.extra:
+        CONFIG_TABLES[name](config)
