@@ -88,7 +88,7 @@ def test_eigen_and_simulate(tmp_path, capsys):
     (["critical-speed", "--method", "brent", "--set", "analysis.speed_max=40"], "speed_max"),
     (["simulate", "linear", "--speed", "30", "--y0", "abc"], "--y0"),
     (["simulate", "linear", "--speed", "30", "--y0", "1e300"], "--y0"),
-    (["simulate", "linear", "--speed", "75", "--duration", "1e9"], "output_step"),
+    (["simulate", "linear", "--speed", "75", "--duration", "1e9"], "--duration"),
     (["simulate", "linear", "--speed", "1e-300"], "speed"),
     (["critical-speed", "--method", "sweep", "--set", "analysis.sweep_step=1e-9"], "analysis.sweep_step"),
     (["critical-speed", "--set", "nonsense.foo=1"], "table nonsense"),

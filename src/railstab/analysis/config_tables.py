@@ -28,6 +28,12 @@ def _bifurcation(config) -> None:
     bifurcation_table(config)
 
 
+def _creep(config) -> None:
+    from railstab.creep import creep_settings
+
+    creep_settings(config.extra["creep"])
+
+
 def _profiles(config) -> None:
     from railstab.profiles.settings import track_from_config
 
@@ -40,6 +46,7 @@ CONFIG_TABLES: dict[str, Callable] = {
     "nonlinear": _nonlinear,
     "bifurcation": _bifurcation,
     "profiles": _profiles,
+    "creep": _creep,
 }
 
 

@@ -37,6 +37,7 @@ from scipy.stats import qmc
 from railstab.errors import RailstabInputError
 from railstab.params import WHEELSET_FIELDS
 from railstab.params.fields import resolve_name
+from railstab.params.limits import check_memory, read_input_text
 
 SAMPLING_METHODS = ("monte-carlo", "lhs")
 
@@ -155,6 +156,7 @@ def parse_grid(name: str, text: str) -> GridAxis:
             raise RailstabInputError(where, text, "a:b:n with n >= 2 when b != a (or a single value)")
         if log and start <= 0:
             raise RailstabInputError(where, text, "a:b:n:log with a > 0")
+        check_memory(where, text, count, 8, "grid values")
         space = np.geomspace if log else np.linspace
         values = space(start, stop, int(count)) if int(count) > 1 else np.array([start])
     else:
@@ -188,11 +190,8 @@ class DesignTable:
 def read_design_table(path) -> DesignTable:
     """Designs from a CSV file with a header row of parameter names."""
     path = Path(path)
-    try:
-        with path.open(newline="") as handle:
-            rows = list(csv.reader(row for row in handle if row.strip() and not row.startswith("#")))
-    except (OSError, UnicodeDecodeError) as exc:
-        raise RailstabInputError("--designs", str(path), f"a readable CSV file ({exc.__class__.__name__})") from None
+    lines = read_input_text(path, "--designs").splitlines()
+    rows = list(csv.reader(row for row in lines if row.strip() and not row.startswith("#")))
     if len(rows) < 2:
         raise RailstabInputError("--designs", str(path), "a CSV file with a header of parameter names and >= 1 row")
     names = [parameter_name(n) for n in rows[0]]
@@ -450,11 +449,17 @@ def design_space(params=(), designs_csv=None, samples: int | None = None,
             raise RailstabInputError("--samples", samples, "an integer >= 1 (random parameters need a sample size)")
         if isinstance(seed, bool) or int(seed) != seed or seed < 0:
             raise RailstabInputError("--seed", seed, "an integer >= 0")
+        if sampling == "lhs":  # the Latin hypercube is drawn whole, not block by block
+            check_memory("--samples", samples, samples, 8 * len(distributions), "samples")
         factors.append(RandomDesigns(tuple(distributions), int(samples), sampling, int(seed)))
     elif samples is not None:
         raise RailstabInputError("--samples", samples, "no --samples without a random parameter, "
                                  "e.g. --param conicity=normal(0.15,0.01)")
-    return DesignSpace(tuple(factors))
+    space = DesignSpace(tuple(factors))
+    # Summaries and figures load one output and the parameters of every design.
+    shape = " x ".join(str(n) for n in space.shape)
+    check_memory("--param", f"{shape} designs", space.size, 8 * (len(space.names) + 1), "designs")
+    return space
 
 
 def _items(params) -> list:

@@ -35,7 +35,9 @@ EXIT_INTERRUPTED = 130
 
 def build_parser() -> argparse.ArgumentParser:
     """The full argument parser with every registered sub-command."""
-    parser = argparse.ArgumentParser(
+    from railstab.cli.common import RailstabParser  # one-line errors, "did you mean" for commands
+
+    parser = RailstabParser(
         prog="railstab",
         description="Lateral stability (hunting) of railway wheelsets: Carter's linear model, "
         "critical speed by Lyapunov's first method, time responses, nonlinear contact models.",
@@ -52,7 +54,10 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``railstab`` console script; returns the exit status."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as done:  # --help, --version, or a bad option (printed by the parser)
+        return done.code if isinstance(done.code, int) else EXIT_INPUT_ERROR
     if not getattr(args, "func", None):
         parser.print_help()
         return EXIT_INPUT_ERROR if args.command is None and argv else EXIT_OK

@@ -5,8 +5,8 @@ from __future__ import annotations
 import dataclasses
 import sys
 
-from railstab.analysis.nonlinear_critical_speed import bifurcation_diagram, bifurcation_inputs
-from railstab.cli.common import add_config_arguments, config_from_args, print_json
+from railstab.analysis.nonlinear_critical_speed import SETTINGS_FIELDS, bifurcation_diagram, bifurcation_inputs
+from railstab.cli.common import add_config_arguments, config_from_args, option_type, print_json
 from railstab.creep import LAWS
 from railstab.errors import RailstabInputError
 
@@ -16,7 +16,7 @@ def register(subparsers) -> None:
         "bifurcation",
         help="nonlinear critical speed: hunting cycles vs speed (continuation + ramp-down)")
     add_config_arguments(parser)
-    parser.add_argument("--speeds", default=None, metavar="MIN:MAX:STEP",
+    parser.add_argument("--speeds", default=None, metavar="MIN:MAX:STEP", type=option_type(parse_speeds, "--speeds"),
                         help="speed range and ramp-down step [m/s] (default 40:90:1, or the [bifurcation] table)")
     parser.add_argument("--method", choices=("both", "continuation"), default="both",
                         help="'both' (default): continuation and the ramp-down check; 'continuation' alone")
@@ -29,13 +29,16 @@ def register(subparsers) -> None:
 
 def parse_speeds(text: str) -> tuple[float, float, float]:
     """'MIN:MAX:STEP' [m/s] -> floats, or an input error naming --speeds."""
+    specs = [SETTINGS_FIELDS[name] for name in ("speed_min", "speed_max", "speed_step")]
+    allowed = (f"MIN:MAX:STEP in m/s, e.g. 40:90:1, with 0 < MIN < MAX <= {specs[1].upper:g} and "
+               f"{specs[2].lower:g} <= STEP <= MAX - MIN, STEP <= {specs[2].upper:g}")
     parts = text.split(":")
     try:
-        low, high, step = (float(p) for p in parts)
-    except ValueError:
-        raise RailstabInputError("--speeds", text, "MIN:MAX:STEP in m/s, e.g. 40:90:1") from None
-    if not (0 < low < high and 0 < step <= high - low):
-        raise RailstabInputError("--speeds", text, "0 < MIN < MAX and 0 < STEP <= MAX - MIN [m/s]")
+        low, high, step = (spec.check(part) for spec, part in zip(specs, parts, strict=True))
+    except (RailstabInputError, ValueError):  # a bad number, or not three of them
+        raise RailstabInputError("--speeds", text, allowed) from None
+    if not (low < high and step <= high - low):
+        raise RailstabInputError("--speeds", text, allowed)
     return low, high, step
 
 
@@ -45,7 +48,7 @@ def run_bifurcation(args) -> int:
     if args.creep_law:
         model = model.replace(creep_law=args.creep_law)
     if args.speeds:
-        low, high, step = parse_speeds(args.speeds)
+        low, high, step = args.speeds
         settings = dataclasses.replace(settings, speed_min=low, speed_max=high, speed_step=step)
     methods = {"both": ("continuation", "ramp-down"), "continuation": ("continuation",)}[args.method]
     result = bifurcation_diagram(model, settings, methods, progress=not args.quiet and sys.stderr.isatty())

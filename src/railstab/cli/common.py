@@ -3,12 +3,17 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import difflib
+import math
+import re
 import sys
+from collections.abc import Callable
 
 from railstab.analysis.config_tables import validate_config
 from railstab.errors import RailstabInputError
 from railstab.io import dumps_json
-from railstab.params import Config, load_config
+from railstab.params import Config, FieldSpec, load_config
 
 
 def add_config_arguments(parser: argparse.ArgumentParser) -> None:
@@ -36,12 +41,132 @@ def print_json(data) -> None:
     sys.stdout.write(dumps_json(data))
 
 
-def parse_positive(text: str, option: str) -> float:
-    """A finite number > 0 from an option value, or an input error naming the option."""
+class OptionError(argparse.ArgumentTypeError):
+    """A bad option value; its text is that of the :class:`RailstabInputError` it wraps."""
+
+    def __init__(self, error: RailstabInputError):
+        self.error = error
+        super().__init__(str(error))
+
+
+def option_type(parse: Callable[[str], object], option: str) -> Callable[[str], object]:
+    """An argparse ``type=`` from ``parse(text)``, which raises :class:`RailstabInputError`.
+
+    argparse calls it while parsing, so a bad value ends the command before any work.
+    """
+    def convert(text: str):
+        try:
+            return parse(text)
+        except RailstabInputError as error:
+            raise OptionError(error) from None
+
+    convert.__name__ = option
+    return convert
+
+
+def option_number(option: str, lower: float = -math.inf, upper: float = math.inf, unit: str = "",
+                  lower_open: bool = False, upper_open: bool = False, integer: bool = False,
+                  spec: FieldSpec | Callable[[], FieldSpec] | None = None) -> Callable[[str], float]:
+    """An argparse ``type=`` for a finite number of ``option`` in a range.
+
+    Parameters
+    ----------
+    option : str
+        The option as the user types it (``"--dt"``), named in the message.
+    lower, upper, lower_open, upper_open, unit
+        The allowed range and its unit, as in :class:`~railstab.params.FieldSpec`.
+    integer : bool
+        Accept only whole numbers (``1e6`` included) and return an ``int``.
+    spec : FieldSpec or callable, optional
+        The config field the option sets: its range and unit are used instead.  A
+        function returning it defers importing its package until the option is used.
+    """
+    own = FieldSpec(option, unit, option, "", lower, upper, lower_open, upper_open)
+
+    def parse(text: str):
+        field = own if spec is None else spec() if callable(spec) else spec
+        return _check_option(dataclasses.replace(field, name=option), text, integer)
+
+    return option_type(parse, option)
+
+
+def _check_option(spec: FieldSpec, text: str, integer: bool):
+    """``text`` checked against ``spec`` (a whole number if ``integer``)."""
+    if not integer:
+        return spec.check(text)
+    allowed = spec.allowed().replace("a finite number", "a whole number", 1)
     try:
-        value = float(text)
-    except (TypeError, ValueError):
-        raise RailstabInputError(option, text, "a finite number > 0") from None
-    if not (value > 0 and value < float("inf")):
-        raise RailstabInputError(option, text, "a finite number > 0")
-    return value
+        value = spec.check(text)
+    except RailstabInputError:
+        raise RailstabInputError(spec.name, text, allowed) from None
+    if value != int(value):
+        raise RailstabInputError(spec.name, text, allowed)
+    return int(value)
+
+
+def option_radius(option: str) -> Callable[[str], float]:
+    """An argparse ``type=`` for a transverse radius [m] (``inf``: straight) -> its curvature [1/m]."""
+    allowed = "a radius [m] with 1e-3 <= |radius| <= 1e3, or inf (straight)"
+
+    def parse(text: str) -> float:
+        try:
+            radius = float(text)
+        except ValueError:
+            raise RailstabInputError(option, text, allowed) from None
+        if math.isinf(radius):
+            return 0.0
+        if not 1e-3 <= abs(radius) <= 1e3:
+            raise RailstabInputError(option, text, allowed)
+        return 1.0 / radius
+
+    return option_type(parse, option)
+
+
+class OrderedPair(argparse.Action):
+    """``nargs=2`` values LOW HIGH that must satisfy LOW < HIGH (checked while parsing)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        low, high = values
+        if not low < high:
+            raise _ActionInputError(self, RailstabInputError(option_string, f"{low:g} {high:g}", "LOW < HIGH"))
+        setattr(namespace, self.dest, (low, high))
+
+
+class _ActionInputError(argparse.ArgumentError):
+    """An input error found by an action (argparse turns it into :meth:`RailstabParser.error`)."""
+
+    def __init__(self, action: argparse.Action, error: RailstabInputError):
+        self.error = error
+        super().__init__(action, str(error))
+
+
+#: ``--speed`` of the linear commands [m/s] (Carter's model is singular at V = 0).
+SPEED_OPTION = option_number("--speed", lower=0.0, lower_open=True, upper=1e3, unit="m/s")
+
+
+class RailstabParser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line on stderr and exit status 2.
+
+    A bad option value reads like any other input error (``--dt = '1e-300' is not
+    valid: expected ...``); a mistyped command or choice gets a suggestion.
+    """
+
+    def error(self, message: str):
+        raised = sys.exc_info()[1]  # argparse calls error() while handling the ArgumentError
+        if isinstance(raised, _ActionInputError):
+            message = str(raised.error)
+        elif isinstance(raised, argparse.ArgumentError) and isinstance(raised.__context__, OptionError):
+            message = str(raised.__context__)
+        else:
+            message = _with_suggestion(message) + f" (see {self.prog} --help)"
+        self.exit(2, f"railstab: error: {message}\n")
+
+
+def _with_suggestion(message: str) -> str:
+    """argparse's "invalid choice" message with the closest choice suggested (difflib)."""
+    found = re.search(r"invalid choice: '?(.*?)'? \(choose from (.*)\)", message)
+    if not found:
+        return message
+    choices = [c.strip(" '") for c in found.group(2).split(",")]
+    close = difflib.get_close_matches(found.group(1), choices, n=1, cutoff=0.6)
+    return f"{message}; did you mean {close[0]!r}?" if close else message

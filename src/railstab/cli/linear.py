@@ -2,17 +2,17 @@
 
 from __future__ import annotations
 
-import dataclasses
 import importlib
 import math
 import sys
 
 from railstab.analysis.linear_study import run_linear_study
-from railstab.cli.common import add_config_arguments, config_from_args, parse_positive, print_json
+from railstab.cli.common import SPEED_OPTION, add_config_arguments, config_from_args, option_number, print_json
 from railstab.io import staged_output_dir, write_csv_atomic, write_json_atomic
 from railstab.linear import METHODS, MODELS, critical_speed, eigen_analysis, linear_response
 from railstab.linear.response import RESPONSE_METHODS
 from railstab.params import ANALYSIS_FIELDS
+from railstab.params.limits import check_time_steps
 
 #: Modules that add sub-commands under ``railstab simulate`` via ``register_simulate``.
 SIMULATE_MODULES = ["railstab.cli.nonlinear"]
@@ -43,7 +43,7 @@ def register(subparsers) -> None:
 
     eigen = subparsers.add_parser("eigen", help="eigenvalues, modes and stability at one speed")
     add_config_arguments(eigen)
-    eigen.add_argument("--speed", required=True, help="forward speed V [m/s], > 0")
+    eigen.add_argument("--speed", required=True, type=SPEED_OPTION, help="forward speed V [m/s], > 0")
     eigen.add_argument("--model", choices=MODELS, default="full")
     eigen.add_argument("--json", action="store_true", help="print JSON")
     eigen.set_defaults(func=run_eigen)
@@ -52,10 +52,13 @@ def register(subparsers) -> None:
     simulate_sub = simulate.add_subparsers(dest="simulate_model", metavar="MODEL", required=True)
     linear = simulate_sub.add_parser("linear", help="time response of Carter's linear wheelset")
     add_config_arguments(linear)
-    linear.add_argument("--speed", required=True, help="forward speed V [m/s], > 0")
-    linear.add_argument("--y0", default="0.01", help="initial lateral displacement [m] (default 0.01)")
-    linear.add_argument("--duration", default="5", help="duration [s] (default 5)")
-    linear.add_argument("--dt", default="0.001", help="output time step [s] (default 0.001)")
+    linear.add_argument("--speed", required=True, type=SPEED_OPTION, help="forward speed V [m/s], > 0")
+    linear.add_argument("--y0", default="0.01", type=option_number("--y0", spec=ANALYSIS_FIELDS["initial_lateral_offset"]),
+                        help="initial lateral displacement [m] (default 0.01)")
+    linear.add_argument("--duration", default="5", type=option_number("--duration", spec=ANALYSIS_FIELDS["duration"]),
+                        help="duration [s] (default 5)")
+    linear.add_argument("--dt", default="0.001", type=option_number("--dt", spec=ANALYSIS_FIELDS["output_step"]),
+                        help="output time step [s] (default 0.001)")
     linear.add_argument("--method", choices=RESPONSE_METHODS, default="exact")
     linear.add_argument("--out", default="railstab-out", help="output folder (default ./railstab-out)")
     linear.set_defaults(func=run_simulate_linear)
@@ -166,7 +169,7 @@ def run_critical_speed(args) -> int:
 
 def run_eigen(args) -> int:
     config = config_from_args(args)
-    result = eigen_analysis(config.wheelset, parse_positive(args.speed, "--speed"), model=args.model)
+    result = eigen_analysis(config.wheelset, args.speed, model=args.model)
     if args.json:
         print_json(result.to_dict())
         return 0
@@ -181,10 +184,8 @@ def run_eigen(args) -> int:
 
 def run_simulate_linear(args) -> int:
     config = config_from_args(args)
-    speed = parse_positive(args.speed, "--speed")
-    duration = parse_positive(args.duration, "--duration")
-    step = parse_positive(args.dt, "--dt")
-    y0 = dataclasses.replace(ANALYSIS_FIELDS["initial_lateral_offset"], name="--y0").check(args.y0)
+    speed, duration, step, y0 = args.speed, args.duration, args.dt, args.y0
+    check_time_steps("--dt", step, duration, step, what="output samples")
     response = linear_response(config.wheelset, speed, x0=[y0, 0, 0, 0], duration=duration, step=step,
                                method=args.method)
     eig = eigen_analysis(config.wheelset, speed)

@@ -11,11 +11,12 @@ from pathlib import Path
 
 import numpy as np
 
-from railstab.cli.common import config_from_args, parse_positive
+from railstab.cli.common import OrderedPair, config_from_args, option_number
 from railstab.analysis.calibration import CALIBRATION_PARAMETERS
 from railstab.dynamics.params import (
     CREEP_COEFFICIENTS,
     CREEP_LAWS,
+    NONLINEAR_FIELDS,
     STOPPABLE_EVENTS,
     TANGENTIAL_LAWS,
     nonlinear_params_from_config,
@@ -34,8 +35,10 @@ def _add_common(parser, model_help: str) -> None:
     parser.add_argument("--model", nargs="+", default=None, metavar="WS0x", help=model_help)
     parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                         help="override a field, e.g. --set nonlinear.tangential_penalty=5e7; repeatable")
-    parser.add_argument("--duration", default=None, help="simulated time [s] (default: the config's)")
-    parser.add_argument("--dt", default=None, help="integration time step [s] (default: the config's)")
+    parser.add_argument("--duration", default=None, type=option_number("--duration", spec=NONLINEAR_FIELDS["duration"]),
+                        help="simulated time [s] (default: the config's)")
+    parser.add_argument("--dt", default=None, type=option_number("--dt", spec=NONLINEAR_FIELDS["time_step"]),
+                        help="integration time step [s] (default: the config's)")
     parser.add_argument("--out", default="railstab-out", help="output folder (default ./railstab-out)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar, no summary lines")
     parser.add_argument("--no-parquet", action="store_true", help="write CSV only")
@@ -58,7 +61,8 @@ def register_simulate(simulate_subparsers) -> None:
     parser.add_argument("--creep-coefficients", default=None, choices=CREEP_COEFFICIENTS,
                         help="user: the wheelset's f11..f33 (Carter's setting); hertz: Kalker's from the "
                              "Hertz ellipse of the contact")
-    parser.add_argument("--critical-speed", nargs=2, default=None, metavar=("LOW", "HIGH"),
+    parser.add_argument("--critical-speed", nargs=2, default=None, metavar=("LOW", "HIGH"), action=OrderedPair,
+                        type=option_number("--critical-speed", spec=NONLINEAR_FIELDS["speed"]),
                         help="also find the critical speed in [LOW, HIGH] m/s by linearising the model "
                              "about pure rolling and compare it with Carter's (critical_speed.json)")
     parser.set_defaults(func=run_simulate_nonlinear)
@@ -69,15 +73,18 @@ def register(subparsers) -> None:
     parser = subparsers.add_parser(
         "calibrate", help="calibrate the tangential penalty epsilon_T to Carter's response (WS04)")
     _add_common(parser, "the model to calibrate (default WS04)")
-    parser.add_argument("--bounds", nargs=2, default=("1e6", "1e9"), metavar=("LOW", "HIGH"),
+    parser.add_argument("--bounds", nargs=2, default=(1e6, 1e9), metavar=("LOW", "HIGH"), action=OrderedPair,
+                        type=option_number("--bounds", 0.0, 1e12, lower_open=True),
                         help="search bounds of the calibrated parameter, SI units (default 1e6 1e9 N/m for eps_T)")
-    parser.add_argument("--window", nargs=2, default=None, metavar=("START", "END"),
+    parser.add_argument("--window", nargs=2, default=None, metavar=("START", "END"), action=OrderedPair,
+                        type=option_number("--window", 0.0, 1e4, "s"),
                         help="least-squares window [s] (default: the whole duration)")
-    parser.add_argument("--scan-points", default="10", help="log grid points of the scan (default 10)")
+    parser.add_argument("--scan-points", default="10", type=option_number("--scan-points", 3, 1000, integer=True),
+                        help="log grid points of the scan (default 10)")
     parser.add_argument("--parameter", default="tangential_penalty", choices=CALIBRATION_PARAMETERS,
                         help="the contact parameter calibrated (default tangential_penalty, as the paper; "
                              "tangential_damping is the viscous, creep-like part of the law)")
-    parser.add_argument("--filter-window", default="0",
+    parser.add_argument("--filter-window", default="0", type=option_number("--filter-window", 0.0, 1e4, "s"),
                         help="moving-average window [s] applied to both responses (default 0: raw y(t))")
     parser.set_defaults(func=run_calibrate)
 
@@ -101,9 +108,9 @@ def _params(config, args, continue_on=()):
     params = nonlinear_params_from_config(config)
     changes = {}
     if args.duration is not None:
-        changes["duration"] = parse_positive(args.duration, "--duration")
+        changes["duration"] = args.duration
     if args.dt is not None:
-        changes["time_step"] = parse_positive(args.dt, "--dt")
+        changes["time_step"] = args.dt
     if continue_on:
         changes["stop_on"] = tuple(e for e in params.stop_on if e not in continue_on)
     for option in ("tangential_law", "creep_law", "creep_coefficients"):
@@ -177,16 +184,14 @@ def _critical_speed(wheelset, params, args, stage) -> None:
     """Linearised 3D critical speed vs Carter's (railstab.dynamics.equivalence.cross_validation)."""
     from railstab.dynamics.equivalence import cross_validation
 
-    low, high = (parse_positive(v, "--critical-speed") for v in args.critical_speed)
-    if not low < high:
-        raise RailstabInputError("--critical-speed", " ".join(args.critical_speed), "LOW < HIGH [m/s]")
+    low, high = args.critical_speed
     if params.tangential_law != "creep":
-        raise RailstabInputError("--critical-speed", " ".join(args.critical_speed),
+        raise RailstabInputError("--critical-speed", f"{low:g} {high:g}",
                                  "a model with the creep tangential law (--tangential-law creep)")
     try:
         out = cross_validation(wheelset, params, low, high)
     except RailstabInputError as error:
-        raise RailstabInputError("--critical-speed", " ".join(args.critical_speed),
+        raise RailstabInputError("--critical-speed", f"{low:g} {high:g}",
                                  f"a bracket with decay at LOW and growth at HIGH ({error})") from None
     write_json_atomic(Path(stage) / "critical_speed.json", out)
     from railstab.dynamics.equivalence import growth_rate_curves
@@ -233,20 +238,8 @@ def run_calibrate(args) -> int:
         raise RailstabInputError("--model", " ".join(args.model), "a single model to calibrate")
     label, config = configs[0]
     params = _params(config, args)
-    bounds = tuple(parse_positive(b, "--bounds") for b in args.bounds)
-    window = tuple(float(w) for w in args.window) if args.window else None
-    try:
-        points = int(args.scan_points)
-    except ValueError:
-        raise RailstabInputError("--scan-points", args.scan_points, "an integer >= 3") from None
-    try:
-        filter_window = float(args.filter_window)
-    except ValueError:
-        filter_window = float("nan")
-    if not filter_window >= 0.0:
-        raise RailstabInputError("--filter-window", args.filter_window, "a duration >= 0 [s]")
-    result = calibrate_tangential_penalty(config.wheelset, params, window=window, bounds=bounds,
-                                          scan_points=points, filter_window=filter_window,
+    result = calibrate_tangential_penalty(config.wheelset, params, window=args.window, bounds=args.bounds,
+                                          scan_points=args.scan_points, filter_window=args.filter_window,
                                           progress=not args.quiet, parameter=args.parameter)
     linear = carter_reference(config.wheelset, params)
     with staged_output_dir(args.out) as stage:

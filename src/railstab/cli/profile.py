@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from railstab.cli.common import add_config_arguments, config_from_args, parse_positive, print_json
+from railstab.cli.common import add_config_arguments, config_from_args, option_number, option_type, print_json
 from railstab.errors import RailstabInputError
 from railstab.io import staged_output_dir, write_csv_atomic, write_json_atomic
 
@@ -22,15 +22,24 @@ def register(subparsers) -> None:
 
     geometry = sub.add_parser("contact-geometry", help="rigid contact geometry versus lateral displacement")
     _add_track_arguments(geometry)
-    geometry.add_argument("--lateral-max", default="0.010", help="largest |y| [m] (default 0.010)")
-    geometry.add_argument("--step", default="0.0001", help="step of y [m] (default 0.0001)")
-    geometry.add_argument("--yaw", default="0", help="yaw angle [rad] (default 0)")
+    geometry.add_argument("--lateral-max", default="0.010", type=option_number("--lateral-max", 0.0, 0.05, "m",
+                                                                               lower_open=True),
+                          help="largest |y| [m] (default 0.010)")
+    geometry.add_argument("--step", default="0.0001", type=option_number("--step", 1e-6, 0.05, "m"),
+                          help="step of y [m] (default 0.0001)")
+    geometry.add_argument("--yaw", default="0", type=option_number("--yaw", -0.1, 0.1, "rad", lower_open=True,
+                                                                   upper_open=True),
+                          help="yaw angle [rad] (default 0)")
     geometry.set_defaults(func=run_contact_geometry)
 
     conicity = sub.add_parser("conicity", help="EN 15302 equivalent conicity versus amplitude")
     _add_track_arguments(conicity)
-    conicity.add_argument("--amplitude-max", default="0.008", help="largest amplitude [m] (default 0.008)")
-    conicity.add_argument("--amplitude-step", default="0.0005", help="amplitude step [m] (default 0.0005)")
+    conicity.add_argument("--amplitude-max", default="0.008",
+                          type=option_number("--amplitude-max", 0.0, 0.02, "m", lower_open=True),
+                          help="largest amplitude [m] (default 0.008)")
+    conicity.add_argument("--amplitude-step", default="0.0005",
+                          type=option_number("--amplitude-step", 1e-6, 0.02, "m"),
+                          help="amplitude step [m] (default 0.0005)")
     conicity.add_argument("--method", choices=("integration", "harmonic", "both"), default="both",
                           help="EN 15302 Annex B integration, harmonic linearisation, or both (default)")
     conicity.add_argument("--critical-speed", action="store_true",
@@ -44,34 +53,43 @@ def _add_track_arguments(parser) -> None:
     parser.add_argument("--rail", help="rail profile: 60E1 or a CSV file (mm)")
     parser.add_argument("--wheel-right", help="right wheel profile (default: the left one mirrored)")
     parser.add_argument("--rail-right", help="right rail profile (default: the left one mirrored)")
-    parser.add_argument("--inclination", help="rail inclination, e.g. 1/40, 1/20 or 0.025")
-    parser.add_argument("--gauge", help="track gauge [m] (default 1.435)")
-    parser.add_argument("--flange-back-spacing", help="flange back spacing [m] (default 1.360)")
-    parser.add_argument("--nominal-radius", help="rolling radius at the taping line [m] "
-                        "(default: wheelset.rolling_radius)")
-    parser.add_argument("--smoothing", help="cut-off wavelength [m] for smoothing CSV profiles (default none)")
+    parser.add_argument("--inclination", type=option_type(_parse_inclination, "--inclination"),
+                        help="rail inclination, e.g. 1/40, 1/20 or 0.025")
+    parser.add_argument("--gauge", type=option_number("--gauge", spec=lambda: _track_field("gauge")),
+                        help="track gauge [m] (default 1.435)")
+    parser.add_argument("--flange-back-spacing",
+                        type=option_number("--flange-back-spacing", spec=lambda: _track_field("flange_back_spacing")),
+                        help="flange back spacing [m] (default 1.360)")
+    parser.add_argument("--nominal-radius", type=option_number("--nominal-radius",
+                                                               spec=lambda: _track_field("nominal_radius")),
+                        help="rolling radius at the taping line [m] (default: wheelset.rolling_radius)")
+    parser.add_argument("--smoothing", type=option_number("--smoothing", spec=lambda: _track_field("smoothing")),
+                        help="cut-off wavelength [m] for smoothing CSV profiles (default none)")
     parser.add_argument("--out", default=None, help="output folder for PNG/CSV/JSON (default: none written)")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
 
 
-def _parse_inclination(text):
-    if text is None:
-        return None
-    numerator, slash, denominator = str(text).partition("/")
+def _track_field(name: str):
+    """The field spec of a ``[profiles]`` key (imported when an option needs it: profiles load slowly)."""
+    from railstab.profiles.settings import SMOOTHING
+    from railstab.profiles.track import TRACK_FIELDS
+
+    return SMOOTHING if name == "smoothing" else TRACK_FIELDS[name]
+
+
+def _parse_inclination(text: str) -> float:
+    """'1/40' or '0.025' -> the tangent, in the range of ``rail_inclination``."""
+    numerator, slash, denominator = text.partition("/")
+    spec = _track_field("rail_inclination")
+    allowed = f"a ratio like 1/40 or a number like 0.025, {spec.allowed()}"
     try:
         value = float(numerator) / float(denominator) if slash else float(numerator)
-    except (ValueError, ZeroDivisionError):
-        raise RailstabInputError("--inclination", text, "a ratio like 1/40 or a number like 0.025") from None
-    return value
-
-
-def _number(text, option):
-    if text is None:
-        return None
+    except (ValueError, ZeroDivisionError, OverflowError):
+        raise RailstabInputError("--inclination", text, allowed) from None
     try:
-        return float(text)
-    except ValueError:
-        raise RailstabInputError(option, text, "a number") from None
+        return spec.check(value)
+    except RailstabInputError:
+        raise RailstabInputError("--inclination", text, allowed) from None
 
 
 def _track(args):
@@ -80,11 +98,8 @@ def _track(args):
     config = config_from_args(args)
     overrides = {
         "wheel": args.wheel, "rail": args.rail, "wheel_right": args.wheel_right, "rail_right": args.rail_right,
-        "rail_inclination": _parse_inclination(args.inclination),
-        "gauge": _number(args.gauge, "--gauge"),
-        "flange_back_spacing": _number(args.flange_back_spacing, "--flange-back-spacing"),
-        "nominal_radius": _number(args.nominal_radius, "--nominal-radius"),
-        "smoothing": _number(args.smoothing, "--smoothing"),
+        "rail_inclination": args.inclination, "gauge": args.gauge, "flange_back_spacing": args.flange_back_spacing,
+        "nominal_radius": args.nominal_radius, "smoothing": args.smoothing,
     }
     return config, track_from_config(config, **overrides)
 
@@ -122,9 +137,8 @@ def run_show(args) -> int:
 
 
 def _lateral_grid(args):
-    lateral_max = parse_positive(args.lateral_max, "--lateral-max")
-    step = parse_positive(args.step, "--step")
-    if step > lateral_max or lateral_max > 0.05:
+    lateral_max, step = args.lateral_max, args.step
+    if step > lateral_max:
         raise RailstabInputError("--lateral-max", args.lateral_max, "a value in [step, 0.05] m")
     return lateral_max, step
 
@@ -135,7 +149,7 @@ def run_contact_geometry(args) -> int:
 
     _, track = _track(args)
     lateral_max, step = _lateral_grid(args)
-    yaw = _number(args.yaw, "--yaw")
+    yaw = args.yaw
     table = ContactTable.build(track, lateral_max=lateral_max, step=step)
     geometry = table.geometry() if yaw == 0 else _yawed(track, table.lateral, yaw)
     summary = geometry_summary(geometry)
@@ -174,9 +188,8 @@ def run_conicity(args) -> int:
     from railstab.profiles.summary import conicity_study
 
     config, track = _track(args)
-    amplitude_max = parse_positive(args.amplitude_max, "--amplitude-max")
-    amplitude_step = parse_positive(args.amplitude_step, "--amplitude-step")
-    if amplitude_step > amplitude_max or amplitude_max > 0.02:
+    amplitude_max, amplitude_step = args.amplitude_max, args.amplitude_step
+    if amplitude_step > amplitude_max:
         raise RailstabInputError("--amplitude-max", args.amplitude_max, "a value in [amplitude step, 0.02] m")
     amplitudes = np.arange(amplitude_step, amplitude_max + 0.5 * amplitude_step, amplitude_step)
     table = ContactTable.build(track, lateral_max=min(0.05, amplitude_max * 2 + 0.004), step=0.02 * MM)

@@ -6,8 +6,12 @@ import math
 
 from railstab.analysis.designs import DISTRIBUTIONS, SAMPLING_METHODS
 from railstab.analysis.sweep_evaluators import available_analyses
-from railstab.cli.common import add_config_arguments, config_from_args, parse_positive, print_json
+from railstab.cli.common import add_config_arguments, config_from_args, option_number, print_json
 from railstab.errors import RailstabInputError
+
+#: Upper limit of ``--samples`` and ``--batch-size``: the memory budget of the
+#: design space (railstab.analysis.designs) is the finer limit.
+_MAX_COUNT = 10**12
 
 _PARAM_HELP = ("a varied parameter, repeatable: NAME=a:b:n (n points from a to b; a:b:n:log for "
                "geometric spacing), NAME=v1,v2,..., or a distribution for random designs: "
@@ -26,10 +30,12 @@ def register(subparsers) -> None:
     sweep.add_argument("--param", dest="params", action="append", default=[], metavar="NAME=SPEC",
                        help=_PARAM_HELP)
     sweep.add_argument("--designs", metavar="FILE.csv", help="a CSV table of designs (header: parameter names)")
-    sweep.add_argument("--samples", type=int, help="number of random designs (with distribution parameters)")
+    sweep.add_argument("--samples", type=option_number("--samples", 1, _MAX_COUNT, integer=True),
+                       help="number of random designs (with distribution parameters)")
     sweep.add_argument("--sampling", choices=SAMPLING_METHODS, default="monte-carlo",
                        help="random sampling: plain Monte Carlo or Latin hypercube (default monte-carlo)")
-    sweep.add_argument("--seed", type=int, default=0, help="seed of the random designs (default 0)")
+    sweep.add_argument("--seed", type=option_number("--seed", 0, 2**63 - 1, integer=True), default=0,
+                       help="seed of the random designs (default 0)")
     sweep.add_argument("--analysis", default="critical-speed", metavar="NAME",
                        help=f"what to compute per design: {', '.join(available_analyses())}, or "
                        "package.module:function (default critical-speed, vectorised)")
@@ -39,9 +45,13 @@ def register(subparsers) -> None:
     sweep.add_argument("--scheduler", metavar="serial|local|tcp://HOST:PORT",
                        help="serial (this process), local (Dask cluster on this machine) or the address of "
                        "a running Dask scheduler (default: serial for critical-speed, local otherwise)")
-    sweep.add_argument("--workers", type=int, help="worker processes of a local cluster (default: one per core)")
-    sweep.add_argument("--batch-size", type=int, help="designs per batch / part file (default: by cost)")
-    sweep.add_argument("--connect-timeout", default="10", help="seconds to wait for a scheduler (default 10)")
+    sweep.add_argument("--workers", type=option_number("--workers", 1, 1024, integer=True),
+                       help="worker processes of a local cluster (default: one per core)")
+    sweep.add_argument("--batch-size", type=option_number("--batch-size", 1, _MAX_COUNT, integer=True),
+                       help="designs per batch / part file (default: by cost)")
+    sweep.add_argument("--connect-timeout", default="10",
+                       type=option_number("--connect-timeout", 0.0, 3600.0, "s", lower_open=True),
+                       help="seconds to wait for a scheduler (default 10)")
     sweep.add_argument("--overwrite", action="store_true", help="replace the sweep found in --out")
     sweep.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     sweep.add_argument("--plots", metavar="DIR", help="write figures (stability map / histogram / sensitivities)")
@@ -56,12 +66,6 @@ def register(subparsers) -> None:
     plot.set_defaults(func=run_sweep_plot)
 
 
-def _count(value, option: str):
-    if value is not None and value < 1:
-        raise RailstabInputError(option, value, "an integer >= 1")
-    return value
-
-
 def run_sweep_command(args) -> int:
     from railstab.analysis.sweep import run_sweep
 
@@ -73,11 +77,10 @@ def run_sweep_command(args) -> int:
 
     try:
         result = run_sweep(
-            config, args.params, designs_csv=args.designs, samples=_count(args.samples, "--samples"),
+            config, args.params, designs_csv=args.designs, samples=args.samples,
             sampling=args.sampling, seed=args.seed, analysis=args.analysis, out=args.out, format=args.format,
-            scheduler=args.scheduler, workers=_count(args.workers, "--workers"),
-            batch_size=_count(args.batch_size, "--batch-size"), overwrite=args.overwrite,
-            progress=not args.no_progress, connect_timeout=parse_positive(args.connect_timeout, "--connect-timeout"),
+            scheduler=args.scheduler, workers=args.workers, batch_size=args.batch_size, overwrite=args.overwrite,
+            progress=not args.no_progress, connect_timeout=args.connect_timeout,
             callback=callback, load=False)
     except KeyboardInterrupt:
         if progress["total"]:

@@ -22,15 +22,15 @@ import tomli_w
 from railstab.errors import RailstabInputError
 from railstab.params.analysis import AnalysisSettings
 from railstab.params.fields import resolve_name
-from railstab.params.limits import check_structure, read_input_text
+from railstab.params.limits import MAX_DEPTH, check_structure, read_input_text
 from railstab.params.wheelset import WheelsetParams
 
 DEFAULT_PRESET = "table1"
 
-#: Tables a config may hold besides [wheelset] and [analysis]: those a command
-#: reads.  Each is validated by the package that reads it; the registry of their
-#: validators is :data:`railstab.analysis.config_tables.CONFIG_TABLES`.
-OTHER_TABLES = ("nonlinear", "bifurcation", "profiles")
+#: Tables a config may hold besides [wheelset] and [analysis].  Each is validated
+#: by the package that reads it; the registry of their validators is
+#: :data:`railstab.analysis.config_tables.CONFIG_TABLES`.
+OTHER_TABLES = ("nonlinear", "bifurcation", "profiles", "creep")
 
 
 @dataclass(frozen=True)
@@ -102,7 +102,7 @@ def _check_table_name(name: str) -> None:
 def _parse_value(text: str, field: str):
     """A TOML value (number, list, string) from the command line, of limited depth and size."""
     try:
-        value = _parse_toml(f"v = {text}", field)["v"]
+        value = _parse_toml(f"v = {text}", field, shown=text)["v"]
     except RailstabInputError as error:
         if error.allowed.startswith("valid TOML"):
             return text  # a bare word: the field validates it as a string
@@ -111,21 +111,22 @@ def _parse_value(text: str, field: str):
     return value
 
 
-def _parse_toml(text: str, field: str) -> dict:
+def _parse_toml(text: str, field: str, shown: str | None = None) -> dict:
     """``tomllib.loads`` with every failure as an input error naming ``field``.
 
     Besides syntax errors, tomllib raises ``RecursionError`` for arrays or inline
     tables nested about a thousand deep and ``ValueError`` for integers of more
     than 4300 digits.
     """
+    shown = _quoted(text if shown is None else shown)
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise RailstabInputError(field, _quoted(text), f"valid TOML ({exc})") from None
+        raise RailstabInputError(field, shown, f"valid TOML ({exc})") from None
     except RecursionError:
-        raise RailstabInputError(field, _quoted(text), "tables and arrays nested at most a few levels deep") from None
+        raise RailstabInputError(field, shown, f"tables and arrays nested at most {MAX_DEPTH} deep") from None
     except ValueError as exc:
-        raise RailstabInputError(field, _quoted(text), f"TOML with numbers of sensible size ({exc})") from None
+        raise RailstabInputError(field, shown, f"TOML with numbers of sensible size ({exc})") from None
 
 
 def _quoted(text: str, width: int = 40) -> str:

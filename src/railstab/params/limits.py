@@ -119,13 +119,14 @@ def read_input_bytes(path: str | os.PathLike, field: str, limit: int = MAX_INPUT
     except (OSError, ValueError) as exc:
         reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else exc.__class__.__name__
         raise RailstabInputError(field, where, f"a readable file ({reason})") from None
-    with os.fdopen(handle, "rb") as stream:
-        info = os.fstat(stream.fileno())
+    info = os.fstat(handle)
+    if not stat.S_ISREG(info.st_mode) or info.st_size > limit:
+        os.close(handle)
         if not stat.S_ISREG(info.st_mode):
             raise RailstabInputError(field, where, "a regular file (not a folder, device or pipe)")
-        if info.st_size > limit:
-            raise RailstabInputError(field, where, f"a file of at most {_bytes_text(limit)} "
-                                     f"(this one has {_bytes_text(info.st_size)})")
+        raise RailstabInputError(field, where, f"a file of at most {_bytes_text(limit)} "
+                                 f"(this one has {_bytes_text(info.st_size)})")
+    with os.fdopen(handle, "rb") as stream:
         try:
             data = stream.read(limit + 1)
         except OSError as exc:

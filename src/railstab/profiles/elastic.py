@@ -68,7 +68,7 @@ ELASTIC_FIELDS: dict[str, FieldSpec] = {
         FieldSpec("young_modulus", "Pa", "E", "Young's modulus of wheel and rail", lower=1e6, upper=1e20),
         FieldSpec("poisson_ratio", "-", "nu", "Poisson's ratio of wheel and rail", lower=0.0, upper=0.4999),
         FieldSpec("stiffness", "N/m^1.5", "K", "constant Hertz constant of the point contacts on knife-edge "
-                  "rails (instead of the curvatures)", lower=0.0, lower_open=True),
+                  "rails (instead of the curvatures)", lower=0.0, lower_open=True, upper=1e14),
     ]
 }
 

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from railstab.errors import RailstabInputError
+from railstab.params.limits import check_memory
 from railstab.profiles import kernels
 from railstab.profiles.track import WheelsetTrack, kernel_inputs
 
@@ -250,6 +251,8 @@ class ContactTable:
         if not (0 < step <= lateral_max <= 0.05):
             raise RailstabInputError("table step", step, f"0 < step <= lateral_max = {lateral_max} <= 0.05 m")
         count = int(round(lateral_max / step))
+        check_memory("table step", step, (2 * count + 1) * max(yaw_points, 1), 8 * (2 + 2 * kernels.NSIDE),
+                     "table rows")
         lateral = step * np.arange(-count, count + 1)
         yaw = np.linspace(-yaw_max, yaw_max, yaw_points) if yaw_points > 1 else np.array([0.0])
         inputs = kernel_inputs(track)

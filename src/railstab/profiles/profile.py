@@ -23,6 +23,7 @@ from scipy.interpolate import CubicSpline, make_smoothing_spline
 
 from railstab.errors import RailstabInputError
 from railstab.io import write_text_atomic
+from railstab.params.limits import read_input_text
 
 MM = 1e-3
 KINDS = ("wheel", "rail")
@@ -233,10 +234,7 @@ def read_profile_csv(path: str | os.PathLike, kind: str, name: str | None = None
     if kind not in KINDS:
         raise RailstabInputError("profile kind", kind, f"one of {', '.join(KINDS)}")
     where = str(path)
-    try:
-        lines = Path(path).read_text().splitlines()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise RailstabInputError("profile file", where, f"a readable CSV file ({exc.__class__.__name__})") from None
+    lines = read_input_text(path, "profile file").splitlines()
     values, numbers = _parse_rows(lines, where)
     points = check_points(values * MM, numbers, kind, where)
     return Profile(name or Path(path).stem, kind, points[:, 0], points[:, 1], source=where)

@@ -37,7 +37,7 @@ TRACK_FIELDS: dict[str, FieldSpec] = {
         FieldSpec("flange_back", "m", "s_FB", "wheel profile lateral coordinate of the flange back",
                   lower=-0.2, upper=0.0),
         FieldSpec("wheel_step", "m", "ds_w", "sampling step of the wheel profiles", lower=1e-7, upper=5e-4),
-        FieldSpec("rail_step", "m", "ds_r", "sampling step of the rail envelopes", lower=1e-10, upper=5e-4),
+        FieldSpec("rail_step", "m", "ds_r", "sampling step of the rail envelopes", lower=1e-7, upper=5e-4),
         FieldSpec("secondary_separation", "m", "d2", "min distance of a second contact from the first",
                   lower=0.0, upper=0.05),
     ]
