@@ -50,8 +50,11 @@ def no_work(monkeypatch):
         monkeypatch.setattr(module, name, _started)
     monkeypatch.setattr(ContactTable, "build", classmethod(_started))
     linspace = np.linspace
-    monkeypatch.setattr(railstab.analysis.designs.np, "linspace",
-                        lambda start, stop, num=50, **kw: _started() if num > 10**7 else linspace(start, stop, num, **kw))
+
+    def small_linspace(start, stop, num=50, **kwargs):
+        return _started() if num > 10**7 else linspace(start, stop, num, **kwargs)
+
+    monkeypatch.setattr(railstab.analysis.designs.np, "linspace", small_linspace)
 
 
 def _refused(capsys, argv, named):

@@ -156,10 +156,11 @@ class RailstabParser(argparse.ArgumentParser):
         if isinstance(raised, _ActionInputError):
             message = str(raised.error)
         elif isinstance(raised, argparse.ArgumentError) and isinstance(raised.__context__, OptionError):
-            message = str(raised.__context__)
+            message = str(raised.__context__.error)
         else:
             message = _with_suggestion(message) + f" (see {self.prog} --help)"
-        self.exit(2, f"railstab: error: {message}\n")
+        one_line = message.replace("\r", "\\r").replace("\n", "\\n")  # values typed by the user may hold newlines
+        self.exit(2, f"railstab: error: {one_line}\n")
 
 
 def _with_suggestion(message: str) -> str:

@@ -12,7 +12,7 @@ from railstab.io import staged_output_dir, write_csv_atomic, write_json_atomic
 from railstab.linear import METHODS, MODELS, critical_speed, eigen_analysis, linear_response
 from railstab.linear.response import RESPONSE_METHODS
 from railstab.params import ANALYSIS_FIELDS
-from railstab.params.limits import check_time_steps
+from railstab.params.limits import MAX_OUTPUT_SAMPLES, check_time_steps
 
 #: Modules that add sub-commands under ``railstab simulate`` via ``register_simulate``.
 SIMULATE_MODULES = ["railstab.cli.nonlinear"]
@@ -53,12 +53,12 @@ def register(subparsers) -> None:
     linear = simulate_sub.add_parser("linear", help="time response of Carter's linear wheelset")
     add_config_arguments(linear)
     linear.add_argument("--speed", required=True, type=SPEED_OPTION, help="forward speed V [m/s], > 0")
-    linear.add_argument("--y0", default="0.01", type=option_number("--y0", spec=ANALYSIS_FIELDS["initial_lateral_offset"]),
-                        help="initial lateral displacement [m] (default 0.01)")
-    linear.add_argument("--duration", default="5", type=option_number("--duration", spec=ANALYSIS_FIELDS["duration"]),
-                        help="duration [s] (default 5)")
-    linear.add_argument("--dt", default="0.001", type=option_number("--dt", spec=ANALYSIS_FIELDS["output_step"]),
-                        help="output time step [s] (default 0.001)")
+    linear.add_argument("--y0", default="0.01", help="initial lateral displacement [m] (default 0.01)",
+                        type=option_number("--y0", spec=ANALYSIS_FIELDS["initial_lateral_offset"]))
+    linear.add_argument("--duration", default="5", help="duration [s] (default 5)",
+                        type=option_number("--duration", spec=ANALYSIS_FIELDS["duration"]))
+    linear.add_argument("--dt", default="0.001", help="output time step [s] (default 0.001)",
+                        type=option_number("--dt", spec=ANALYSIS_FIELDS["output_step"]))
     linear.add_argument("--method", choices=RESPONSE_METHODS, default="exact")
     linear.add_argument("--out", default="railstab-out", help="output folder (default ./railstab-out)")
     linear.set_defaults(func=run_simulate_linear)
@@ -185,7 +185,7 @@ def run_eigen(args) -> int:
 def run_simulate_linear(args) -> int:
     config = config_from_args(args)
     speed, duration, step, y0 = args.speed, args.duration, args.dt, args.y0
-    check_time_steps("--dt", step, duration, step, what="output samples")
+    check_time_steps("--dt", step, duration, step, what="output samples", limit=MAX_OUTPUT_SAMPLES)
     response = linear_response(config.wheelset, speed, x0=[y0, 0, 0, 0], duration=duration, step=step,
                                method=args.method)
     eig = eigen_analysis(config.wheelset, speed)

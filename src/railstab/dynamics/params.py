@@ -28,7 +28,7 @@ from dataclasses import dataclass, fields
 from railstab.contact.pair import TANGENTIAL_GAP_RULES
 from railstab.errors import RailstabInputError
 from railstab.params.fields import FieldSpec, resolve_name, validate_fields
-from railstab.params.limits import check_time_steps
+from railstab.params.limits import MAX_OUTPUT_SAMPLES, check_time_steps
 
 # Plausibility limits: far beyond any wheelset, and finite, so that no value overflows
 # the kernel's arithmetic or its step count.
@@ -216,6 +216,8 @@ class NonlinearParams:
             raise RailstabInputError("nonlinear.output_step", self.output_step,
                                      f"a value >= time_step ({self.time_step:g} s)")
         check_time_steps("nonlinear.time_step", self.time_step, self.duration, self.time_step)
+        check_time_steps("nonlinear.output_step", self.output_step, self.duration, self.output_step,
+                         what="output samples", limit=MAX_OUTPUT_SAMPLES)
 
     @property
     def output_stride(self) -> int:

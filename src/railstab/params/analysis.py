@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 from railstab.errors import RailstabInputError
 from railstab.params.fields import FieldSpec, resolve_name, validate_fields
-from railstab.params.limits import check_time_steps
+from railstab.params.limits import MAX_OUTPUT_SAMPLES, check_time_steps
 
 #: Most time responses of one analysis (each is a time simulation).
 MAX_RESPONSE_SPEEDS = 100
@@ -70,14 +70,15 @@ class AnalysisSettings:
         if isinstance(speeds, (int, float)):
             speeds = (speeds,)
         if not isinstance(speeds, (list, tuple)) or not 0 < len(speeds) <= MAX_RESPONSE_SPEEDS:
-            raise RailstabInputError("analysis.response_speeds", speeds,
+            shown = f"<a list of {len(speeds)} values>" if isinstance(speeds, (list, tuple)) and speeds else speeds
+            raise RailstabInputError("analysis.response_speeds", shown,
                                      f"a list of 1 to {MAX_RESPONSE_SPEEDS} speeds > 0 [m/s]")
         speed_spec = FieldSpec("response_speeds", "m/s", "V", "", lower=0.0, lower_open=True, upper=1e3)
         object.__setattr__(self, "response_speeds", tuple(speed_spec.check(v, "analysis.") for v in speeds))
         if self.output_step > self.duration:
             raise RailstabInputError("analysis.output_step", self.output_step, f"a step <= duration = {self.duration:g} s")
         check_time_steps("analysis.output_step", self.output_step, self.duration, self.output_step,
-                         what="output samples")
+                         what="output samples", limit=MAX_OUTPUT_SAMPLES)
 
     def to_dict(self) -> dict:
         out = dataclasses.asdict(self)

@@ -22,8 +22,11 @@ MAX_DEPTH = 16
 MAX_ITEMS = 100_000
 #: Largest array railstab allocates for one input [bytes].
 MEMORY_BUDGET = 2 * 2**30
-#: Most integration steps (or output samples) of one time simulation.
+#: Most integration steps of one time simulation (about an hour of the 3D kernel).
 MAX_TIME_STEPS = 10**8
+#: Most output samples of one time simulation: each is a row of up to ~100 values
+#: in memory and in the CSV files.
+MAX_OUTPUT_SAMPLES = 10**6
 #: Largest input file (config TOML, profile CSV, design table CSV) [bytes].
 MAX_INPUT_BYTES = 10 * 2**20
 
