@@ -96,8 +96,10 @@ def _check_option(spec: FieldSpec, text: str, integer: bool):
         return spec.check(text)
     allowed = spec.allowed().replace("a finite number", "a whole number", 1)
     try:
-        value = spec.check(text)
-    except RailstabInputError:
+        spec.check(text)
+        # exact for digits (a seed keeps all of them), 1e6 through the float
+        value = int(text) if text.strip().lstrip("+-").isdigit() else float(text)
+    except (RailstabInputError, ValueError):
         raise RailstabInputError(spec.name, text, allowed) from None
     if value != int(value):
         raise RailstabInputError(spec.name, text, allowed)

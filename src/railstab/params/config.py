@@ -21,7 +21,7 @@ import tomli_w
 
 from railstab.errors import RailstabInputError
 from railstab.params.analysis import AnalysisSettings
-from railstab.params.fields import resolve_name
+from railstab.params.fields import resolve_name, shown_value
 from railstab.params.limits import MAX_DEPTH, check_structure, read_input_text
 from railstab.params.wheelset import WheelsetParams
 
@@ -103,10 +103,8 @@ def _parse_value(text: str, field: str):
     """A TOML value (number, list, string) from the command line, of limited depth and size."""
     try:
         value = _parse_toml(f"v = {text}", field, shown=text)["v"]
-    except RailstabInputError as error:
-        if error.allowed.startswith("valid TOML"):
-            return text  # a bare word: the field validates it as a string
-        raise
+    except _NotToml:
+        return text  # a bare word: the field validates it as a string
     check_structure(value, field)
     return value
 
@@ -118,19 +116,19 @@ def _parse_toml(text: str, field: str, shown: str | None = None) -> dict:
     tables nested about a thousand deep and ``ValueError`` for integers of more
     than 4300 digits.
     """
-    shown = _quoted(text if shown is None else shown)
+    shown = shown_value(text if shown is None else shown)
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise RailstabInputError(field, shown, f"valid TOML ({exc})") from None
+        raise _NotToml(field, shown, f"valid TOML ({exc})") from None
     except RecursionError:
         raise RailstabInputError(field, shown, f"tables and arrays nested at most {MAX_DEPTH} deep") from None
     except ValueError as exc:
         raise RailstabInputError(field, shown, f"TOML with numbers of sensible size ({exc})") from None
 
 
-def _quoted(text: str, width: int = 40) -> str:
-    return text if len(text) <= width else f"{text[:width]}... ({len(text)} characters)"
+class _NotToml(RailstabInputError):
+    """The text is not TOML at all (as opposed to TOML nested too deep or with huge numbers)."""
 
 
 def list_presets() -> list[str]:
@@ -156,6 +154,7 @@ def preset_summary(name: str) -> str:
 
 def config_from_dict(data: dict, source: str) -> Config:
     """Validate a parsed TOML mapping into a :class:`Config`."""
+    check_structure(data, f"config {source}")
     data = dict(data)
     base_name = data.pop("base", None)
     if base_name is not None and (not isinstance(base_name, str) or base_name not in list_presets()):
@@ -199,6 +198,5 @@ def load_config(path_or_preset: str | os.PathLike | None = None) -> Config:
         data = _parse_toml(text, "config")
     except RailstabInputError as error:
         raise RailstabInputError("config", text_name, error.allowed) from None
-    check_structure(data, f"config {text_name}")
     return config_from_dict(data, source)
 

@@ -45,22 +45,22 @@ class FieldSpec:
         """Return ``value`` as a float, or raise :class:`RailstabInputError`."""
         label = f"{where}{self.name}"
         if isinstance(value, bool) or not isinstance(value, (int, float, str)):
-            raise RailstabInputError(label, _shown(value), self.allowed())
+            raise RailstabInputError(label, shown_value(value), self.allowed())
         try:
             value_f = float(value)  # strings from --set; an int of 400 digits overflows
         except (ValueError, OverflowError):
-            raise RailstabInputError(label, _shown(value), self.allowed()) from None
+            raise RailstabInputError(label, shown_value(value), self.allowed()) from None
         if not math.isfinite(value_f):
-            raise RailstabInputError(label, _shown(value), self.allowed())
+            raise RailstabInputError(label, shown_value(value), self.allowed())
         too_low = value_f <= self.lower if self.lower_open else value_f < self.lower
         too_high = value_f >= self.upper if self.upper_open else value_f > self.upper
         if too_low or too_high:
-            raise RailstabInputError(label, _shown(value), self.allowed())
+            raise RailstabInputError(label, shown_value(value), self.allowed())
         return value_f
 
 
-def _shown(value: object, width: int = 40) -> object:
-    """``value`` for an error message: a huge integer or string cut to ``width`` characters."""
+def shown_value(value: object, width: int = 40) -> object:
+    """``value`` for an error message: a huge integer, string or list cut to about ``width`` characters."""
     if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 128:
         return f"<an integer of about {int(value.bit_length() * math.log10(2)) + 1} digits>"
     text = str(value)
