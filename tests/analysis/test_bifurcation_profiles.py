@@ -43,5 +43,5 @@ def test_rigid_contact_geometry_on_request():
 def test_contact_geometry_needs_profiles_and_a_known_name():
     with pytest.raises(RailstabInputError, match="bifurcation.contact_geometry"):
         bifurcation_inputs(_config({"contact_geometry": "elastic"}, profiles=False))
-    with pytest.raises(RailstabInputError, match="profiles.contact_geometry"):
+    with pytest.raises(RailstabInputError, match="bifurcation.contact_geometry = 'soft'"):
         bifurcation_inputs(_config({"contact_geometry": "soft"}))
