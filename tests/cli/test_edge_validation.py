@@ -169,9 +169,18 @@ def test_sizes_are_refused_with_the_figure(tmp_path, capsys, no_work, argv, name
     assert not (tmp_path / "out").exists()
 
 
+def test_grid_axes_share_one_budget(monkeypatch):
+    monkeypatch.setattr(railstab.analysis.designs, "MEMORY_BUDGET", 8000)  # bytes: 1000 grid values
+    railstab.analysis.designs.design_space(["f11=1e6:2e6:600"])
+    with pytest.raises(RailstabInputError, match="--param f22 = '1e6:2e6:600' .* at most 3.12 KiB"):
+        railstab.analysis.designs.design_space(["f11=1e6:2e6:600", "f22=1e6:2e6:600"])
+
+
 def test_the_size_budget_states_need_and_limit():
     with pytest.raises(RailstabInputError, match=r"at most 2 GiB of memory: 1e\+09 designs x 64 B = 59.6 GiB"):
         check_memory("--param", "x", 1e9, 64, "designs")
+    with pytest.raises(RailstabInputError, match="more than any memory"):
+        check_memory("--param", "x", 10**400, 8, "designs")  # beyond any float
     assert check_memory("--param", "x", 1000, 64, "designs") == 1000
 
 

@@ -37,7 +37,7 @@ from scipy.stats import qmc
 from railstab.errors import RailstabInputError
 from railstab.params import WHEELSET_FIELDS
 from railstab.params.fields import resolve_name
-from railstab.params.limits import check_memory, read_input_text
+from railstab.params.limits import MEMORY_BUDGET, check_memory, read_input_text
 
 SAMPLING_METHODS = ("monte-carlo", "lhs")
 
@@ -130,8 +130,8 @@ class GridAxis:
                 "size": self.size, "text": self.text}
 
 
-def parse_grid(name: str, text: str) -> GridAxis:
-    """A grid axis from ``a:b:n[:log]``, ``v1,v2,...`` or ``v``.
+def parse_grid(name: str, text: str, budget: int = MEMORY_BUDGET) -> GridAxis:
+    """A grid axis from ``a:b:n[:log]``, ``v1,v2,...`` or ``v``; its values may take ``budget`` bytes.
 
     Raises
     ------
@@ -156,7 +156,7 @@ def parse_grid(name: str, text: str) -> GridAxis:
             raise RailstabInputError(where, text, "a:b:n with n >= 2 when b != a (or a single value)")
         if log and start <= 0:
             raise RailstabInputError(where, text, "a:b:n:log with a > 0")
-        check_memory(where, text, count, 8, "grid values")
+        check_memory(where, text, count, 8, "grid values", budget)
         space = np.geomspace if log else np.linspace
         values = space(start, stop, int(count)) if int(count) > 1 else np.array([start])
     else:
@@ -436,8 +436,8 @@ def design_space(params=(), designs_csv=None, samples: int | None = None,
             distributions.append(spec)
         elif isinstance(spec, str) and is_distribution(spec):
             distributions.append(parse_distribution(name, spec))
-        elif isinstance(spec, str):
-            factors.append(parse_grid(name, spec))
+        elif isinstance(spec, str):  # all grid axes together within the budget
+            factors.append(parse_grid(name, spec, MEMORY_BUDGET - 8 * sum(f.size for f in factors)))
         else:
             factors.append(GridAxis(name, check_values(name, np.atleast_1d(spec).ravel(), f"--param {name}")))
     if designs_csv is not None:

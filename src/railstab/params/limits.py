@@ -9,6 +9,7 @@ and far below what exhausts a workstation.
 
 from __future__ import annotations
 
+import math
 import os
 import stat
 from pathlib import Path
@@ -32,6 +33,8 @@ MAX_INPUT_BYTES = 10 * 2**20
 
 
 def _bytes_text(size: float) -> str:
+    if not math.isfinite(size):
+        return "more than any memory"
     for unit, scale in (("GiB", 2**30), ("MiB", 2**20), ("KiB", 2**10)):
         if size >= scale:
             return f"{size / scale:.3g} {unit}"
@@ -81,9 +84,13 @@ def check_memory(field: str, value, count: float, item_bytes: float, what: str,
     budget : int
         The limit [B].
     """
-    need = float(count) * float(item_bytes)
+    try:
+        count = float(count)  # a product of grid sizes may be an integer beyond any float
+    except OverflowError:
+        count = math.inf
+    need = count * float(item_bytes)
     if not need <= budget:
-        raise RailstabInputError(field, value, f"at most {_bytes_text(budget)} of memory: {float(count):.3g} "
+        raise RailstabInputError(field, value, f"at most {_bytes_text(budget)} of memory: {count:.3g} "
                                  f"{what} x {item_bytes:g} B = {_bytes_text(need)}")
     return int(count)
 
@@ -101,7 +108,7 @@ def check_time_steps(field: str, value, duration: float, step: float, what: str 
     if not count <= limit:
         raise RailstabInputError(field, value, f"at most {limit:.0e} {what}: duration {duration:g} s / "
                                  f"step {step:g} s = {count:.3g}")
-    return max(1, int(-(-count // 1)))
+    return max(1, math.ceil(count))
 
 
 def read_input_bytes(path: str | os.PathLike, field: str, limit: int = MAX_INPUT_BYTES) -> bytes:
