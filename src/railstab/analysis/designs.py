@@ -449,8 +449,8 @@ def design_space(params=(), designs_csv=None, samples: int | None = None,
             raise RailstabInputError("--samples", samples, "an integer >= 1 (random parameters need a sample size)")
         if isinstance(seed, bool) or int(seed) != seed or seed < 0:
             raise RailstabInputError("--seed", seed, "an integer >= 0")
-        if sampling == "lhs":  # the Latin hypercube is drawn whole, not block by block
-            check_memory("--samples", samples, samples, 8 * len(distributions), "samples")
+        if sampling == "lhs":  # drawn whole, not block by block: scipy peaks at 3x the sample (measured)
+            check_memory("--samples", samples, samples, 3 * 8 * len(distributions), "samples")
         factors.append(RandomDesigns(tuple(distributions), int(samples), sampling, int(seed)))
     elif samples is not None:
         raise RailstabInputError("--samples", samples, "no --samples without a random parameter, "
