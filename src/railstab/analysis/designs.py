@@ -35,6 +35,7 @@ import numpy as np
 from railstab.errors import RailstabInputError
 from railstab.params import WHEELSET_FIELDS
 from railstab.params.fields import resolve_name
+from railstab.params.limits import MEMORY_BUDGET, check_memory, read_input_text
 
 SAMPLING_METHODS = ("monte-carlo", "lhs")
 
@@ -127,8 +128,8 @@ class GridAxis:
                 "size": self.size, "text": self.text}
 
 
-def parse_grid(name: str, text: str) -> GridAxis:
-    """A grid axis from ``a:b:n[:log]``, ``v1,v2,...`` or ``v``.
+def parse_grid(name: str, text: str, budget: int = MEMORY_BUDGET) -> GridAxis:
+    """A grid axis from ``a:b:n[:log]``, ``v1,v2,...`` or ``v``; its values may take ``budget`` bytes.
 
     Raises
     ------
@@ -153,6 +154,7 @@ def parse_grid(name: str, text: str) -> GridAxis:
             raise RailstabInputError(where, text, "a:b:n with n >= 2 when b != a (or a single value)")
         if log and start <= 0:
             raise RailstabInputError(where, text, "a:b:n:log with a > 0")
+        check_memory(where, text, count, 8, "grid values", budget)
         space = np.geomspace if log else np.linspace
         values = space(start, stop, int(count)) if int(count) > 1 else np.array([start])
     else:
@@ -186,11 +188,8 @@ class DesignTable:
 def read_design_table(path) -> DesignTable:
     """Designs from a CSV file with a header row of parameter names."""
     path = Path(path)
-    try:
-        with path.open(newline="") as handle:
-            rows = list(csv.reader(row for row in handle if row.strip() and not row.startswith("#")))
-    except (OSError, UnicodeDecodeError) as exc:
-        raise RailstabInputError("--designs", str(path), f"a readable CSV file ({exc.__class__.__name__})") from None
+    lines = read_input_text(path, "--designs").splitlines()
+    rows = list(csv.reader(row for row in lines if row.strip() and not row.startswith("#")))
     if len(rows) < 2:
         raise RailstabInputError("--designs", str(path), "a CSV file with a header of parameter names and >= 1 row")
     names = [parameter_name(n) for n in rows[0]]
@@ -441,8 +440,8 @@ def design_space(params=(), designs_csv=None, samples: int | None = None,
             distributions.append(spec)
         elif isinstance(spec, str) and is_distribution(spec):
             distributions.append(parse_distribution(name, spec))
-        elif isinstance(spec, str):
-            factors.append(parse_grid(name, spec))
+        elif isinstance(spec, str):  # all grid axes together within the budget
+            factors.append(parse_grid(name, spec, MEMORY_BUDGET - 8 * sum(f.size for f in factors)))
         else:
             factors.append(GridAxis(name, check_values(name, np.atleast_1d(spec).ravel(), f"--param {name}")))
     if designs_csv is not None:
@@ -454,11 +453,17 @@ def design_space(params=(), designs_csv=None, samples: int | None = None,
             raise RailstabInputError("--samples", samples, "an integer >= 1 (random parameters need a sample size)")
         if isinstance(seed, bool) or int(seed) != seed or seed < 0:
             raise RailstabInputError("--seed", seed, "an integer >= 0")
+        if sampling == "lhs":  # drawn whole, not block by block: scipy peaks at 3x the sample (measured)
+            check_memory("--samples", samples, samples, 3 * 8 * len(distributions), "samples")
         factors.append(RandomDesigns(tuple(distributions), int(samples), sampling, int(seed)))
     elif samples is not None:
         raise RailstabInputError("--samples", samples, "no --samples without a random parameter, "
                                  "e.g. --param conicity=normal(0.15,0.01)")
-    return DesignSpace(tuple(factors))
+    space = DesignSpace(tuple(factors))
+    # Summaries and figures load one output and the parameters of every design.
+    shape = " x ".join(str(n) for n in space.shape)
+    check_memory("--param", f"{shape} designs", space.size, 8 * (len(space.names) + 1), "designs")
+    return space
 
 
 def _items(params) -> list:
