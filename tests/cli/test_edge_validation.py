@@ -7,11 +7,14 @@ import os
 import numpy as np
 import pytest
 
+import scipy.stats.qmc
+
 import railstab.analysis.calibration
 import railstab.analysis.designs
-import railstab.cli.bifurcation
-import railstab.cli.creep
+import railstab.analysis.linear_study
+import railstab.analysis.nonlinear_critical_speed
 import railstab.cli.linear
+import railstab.creep.hertz
 import railstab.dynamics.simulation
 import railstab.profiles.summary
 from railstab.analysis.config_tables import CONFIG_TABLES
@@ -38,14 +41,19 @@ def _started(*args, **kwargs):
 
 @pytest.fixture
 def no_work(monkeypatch):
-    """Every computation a command could start raises: a rejection must come first."""
+    """Every computation a command could start raises: a rejection must come first.
+
+    Commands import their physics when they run, so the functions are replaced in
+    the modules that define them.
+    """
     for module, name in [
         (railstab.cli.linear, "linear_response"), (railstab.cli.linear, "eigen_analysis"),
-        (railstab.cli.linear, "critical_speed"), (railstab.cli.linear, "run_linear_study"),
-        (railstab.dynamics.simulation, "simulate"), (railstab.cli.creep, "hertz_contact"),
+        (railstab.cli.linear, "critical_speed"), (railstab.analysis.linear_study, "run_linear_study"),
+        (railstab.dynamics.simulation, "simulate"), (railstab.creep.hertz, "hertz_contact"),
         (railstab.analysis.calibration, "calibrate_tangential_penalty"),
-        (railstab.cli.bifurcation, "bifurcation_diagram"), (railstab.profiles.summary, "track_summary"),
-        (railstab.analysis.designs.DesignSpace, "rows"), (railstab.analysis.designs.qmc, "LatinHypercube"),
+        (railstab.analysis.nonlinear_critical_speed, "bifurcation_diagram"),
+        (railstab.profiles.summary, "track_summary"),
+        (railstab.analysis.designs.DesignSpace, "rows"), (scipy.stats.qmc, "LatinHypercube"),
     ]:
         monkeypatch.setattr(module, name, _started)
     monkeypatch.setattr(ContactTable, "build", classmethod(_started))
