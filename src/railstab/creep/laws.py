@@ -94,7 +94,8 @@ LAWS = dict(zip(LAW_NAMES, ((linear_law, False), (she_law, False), (polach_law, 
 @njit(cache=True)
 def law_forces(code, xi_x, xi_y, spin, normal_force, friction, speed, semi_axis_a, semi_axis_b,
                f11, f22, f23, f33, options):
-    """(F_x, F_y, M_z) on the wheel [N, N, N m] from the law with integer ``code`` (``LAW_*``).
+    """(F_x, F_y, M_z) on the wheel [N, N, N m] from the law with integer ``code``
+    (``LAW_*`` of :mod:`railstab.creep.names`).
 
     The common signature (module docstring) with the law code in front: one
     compiled function serves every law, so compiled callers with ``cache=True``
@@ -164,7 +165,7 @@ class CreepLaw:
 
     @property
     def code(self) -> int:
-        """The law's integer code for :func:`law_forces` (``LAW_*``)."""
+        """The law's integer code for :func:`law_forces` (``LAW_*`` of :mod:`railstab.creep.names`)."""
         return LAW_NAMES.index(self.name)
 
     def forces(self, xi_x, xi_y=0.0, spin=0.0, *, normal_force=None, speed=1.0) -> CreepForces:
