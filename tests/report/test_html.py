@@ -300,7 +300,7 @@ def _folder_with_config(folder, toml_text: str):
 
 
 def test_other_config_tables_use_their_field_specs(tmp_path, monkeypatch):
-    monkeypatch.setitem(html_module.CONFIG_TABLE_FIELDS, "synthetic", ("railstab.params.analysis:ANALYSIS_FIELDS",))
+    monkeypatch.setitem(html_module.CONFIG_TABLE_FIELDS, "synthetic", lambda: dict(ANALYSIS_FIELDS))
     import railstab.params.config as config_module
 
     monkeypatch.setattr(config_module, "OTHER_TABLES", config_module.OTHER_TABLES + ("synthetic",))
@@ -312,8 +312,8 @@ def test_other_config_tables_use_their_field_specs(tmp_path, monkeypatch):
     assert re.findall(r"<td>(.*?)</td>", unknown, re.S)[1:4] == ["", "x", ""]
 
 
-def test_nonlinear_table_of_the_ws02_preset():
-    specs = html_module.table_fields("nonlinear")
-    if not specs:
-        pytest.skip("railstab.dynamics.params (NONLINEAR_FIELDS) is not available")
-    assert specs["normal_penalty"].unit == "N/m"
+def test_field_tables_of_the_model_packages():
+    assert html_module.table_fields("nonlinear")["normal_penalty"].unit == "N/m"
+    assert html_module.table_fields("profiles")["rail_inclination"].symbol
+    assert "speed_min" in html_module.table_fields("bifurcation")
+    assert html_module.table_fields("no such table") == {}

@@ -73,7 +73,6 @@ from __future__ import annotations
 
 import datetime
 import hashlib
-import importlib
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -88,6 +87,7 @@ from railstab.report.html_parts import (
     badge, data_uri, esc, figure, header_cell, note, number, quantity_table, split_unit, symbol_html,
     table, unit_html, value_html,
 )
+from railstab.report.results_schema import RESULTS_JSON_LIMIT, check_results, member_file
 
 REPORT_NAME = "report.html"
 #: Data files up to this size [bytes] are embedded in the page as download links.
@@ -148,10 +148,12 @@ class ResultsFolder:
 
     def section(self, name: str) -> dict | None:
         """A section of ``results.json`` (``linear``, ``nonlinear``, ``bifurcation``), or None."""
-        data = self.results.get(name)
-        if data is not None and not isinstance(data, dict):
-            raise RailstabInputError(f"results.json {name}", type(data).__name__, "a JSON object")
-        return data
+        return self.results.get(name)
+
+    def file(self, name: str, key: str) -> Path | None:
+        """The file ``name`` that ``results.json`` names at ``key``, checked to be a regular file
+        inside the folder (:func:`~railstab.report.results_schema.member_file`); None if absent."""
+        return member_file(self.path, name, f"results.json {key}")
 
     def cite(self, references) -> str:
         """Add references to the list; return their numbers as "[1, 2]"."""
@@ -181,19 +183,25 @@ def load_results_folder(folder) -> ResultsFolder:
     path = folder_path(folder)
     if not path.is_dir():
         raise RailstabInputError("RESULTS_DIR", str(folder), f"{_NOT_A_FOLDER}; not a folder")
+    results_json = member_file(path, "results.json", "RESULTS_DIR results.json", RESULTS_JSON_LIMIT)
+    if results_json is None:
+        raise RailstabInputError("RESULTS_DIR", str(folder), f"{_NOT_A_FOLDER}; no results.json")
     try:
-        results = json.loads((path / "results.json").read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise RailstabInputError("RESULTS_DIR", str(folder), f"{_NOT_A_FOLDER}; no results.json") from None
+        results = json.loads(results_json.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise RailstabInputError("RESULTS_DIR", str(folder),
                                  f"{_NOT_A_FOLDER}; results.json is not valid JSON ({exc})") from None
+    except RecursionError:
+        raise RailstabInputError("RESULTS_DIR", str(folder),
+                                 f"{_NOT_A_FOLDER}; results.json nests too deeply to be one") from None
     if not isinstance(results, dict) or "railstab_version" not in results:
         raise RailstabInputError("RESULTS_DIR", str(folder),
                                  f"{_NOT_A_FOLDER}; results.json has no railstab_version")
-    if not (path / "config.toml").is_file():
+    check_results(results)
+    config_toml = member_file(path, "config.toml", "RESULTS_DIR config.toml")
+    if config_toml is None:
         raise RailstabInputError("RESULTS_DIR", str(folder), f"{_NOT_A_FOLDER}; no config.toml")
-    return ResultsFolder(path=path, results=results, config=load_config(path / "config.toml"))
+    return ResultsFolder(path=path, results=results, config=load_config(config_toml))
 
 
 def recorded_sha256(results: dict) -> str | None:
@@ -204,25 +212,24 @@ def recorded_sha256(results: dict) -> str | None:
 # ---------------------------------------------------------------- figures and files
 
 
-def _figure_image(run: ResultsFolder, spec: dict) -> str | None:
+def _figure_image(run: ResultsFolder, spec: dict, key: str) -> str | None:
     """``data:`` URI of a FIGURE: its file if present, else drawn from its CSV; None if neither."""
-    name = spec.get("file")
-    if name and (run.path / name).is_file():
-        return data_uri((run.path / name).read_bytes(), _MIME.get(Path(name).suffix, "image/png"))
-    csv_name, x, y = spec.get("csv"), spec.get("x"), spec.get("y")
-    if csv_name and x and y and (run.path / csv_name).is_file():
+    name, csv_name, x, y = spec.get("file"), spec.get("csv"), spec.get("x"), spec.get("y")
+    image = run.file(name, f"{key}.file") if name else None
+    table = run.file(csv_name, f"{key}.csv") if csv_name else None
+    if image is not None:
+        return data_uri(image.read_bytes(), _MIME.get(Path(name).suffix, "image/png"))
+    if table is not None and x and y:
         y = [y] if isinstance(y, str) else list(y)
-        png = csv_figure(run.path / csv_name, x, y, spec.get("title", ""), spec.get("style", "line"))
+        png = csv_figure(table, x, y, spec.get("title") or "", spec.get("style") or "line")
         return data_uri(png, "image/png")
     return None
 
 
 def figure_html(run: ResultsFolder, spec: dict, key: str) -> str:
     """A numbered, captioned FIGURE, its summary table, or a note that its files are missing."""
-    if not isinstance(spec, dict):
-        raise RailstabInputError(f"results.json {key}", spec, "a figure: {file, csv, x, y, caption}")
-    uri = _figure_image(run, spec)
-    caption = esc(spec.get("caption", "").strip())
+    uri = _figure_image(run, spec, key)
+    caption = esc((spec.get("caption") or "").strip())
     caption += "." if caption and not caption.endswith((".", "!", "?", ")")) else ""
     data = f" Data: <code>{esc(spec['csv'])}</code>." if spec.get("csv") else ""
     if uri is None:
@@ -230,22 +237,40 @@ def figure_html(run: ResultsFolder, spec: dict, key: str) -> str:
         html = note(f"Figure not available: {missing} not in the folder. {caption}", "warn")
     else:
         run.figure_count += 1
-        html = figure(f"Figure {run.figure_count}", uri, caption + data, spec.get("caption", "figure"))
+        html = figure(f"Figure {run.figure_count}", uri, caption + data, spec.get("caption") or "figure")
     if isinstance(spec.get("summary"), dict):
         html += quantity_table(spec["summary"], f"{key}.summary")
     return html
 
 
+def _folder_files(run: ResultsFolder) -> list[tuple[str, Path]]:
+    """(name, resolved path) of the regular files of the folder itself, links leading out left out."""
+    root, files = run.path.resolve(), []
+    for entry in sorted(run.path.iterdir()):
+        if entry.name.startswith(".") or entry.name == REPORT_NAME:
+            continue
+        path = entry.resolve()
+        if path.is_relative_to(root) and path.is_file():
+            files.append((entry.name, path))
+    return files
+
+
+def _sha256(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as handle:
+        for block in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
 def _file_rows(run: ResultsFolder) -> list[list[str]]:
     rows = []
-    for path in sorted(p for p in run.path.iterdir() if p.is_file() and not p.name.startswith(".")):
-        if path.name == REPORT_NAME:
-            continue
-        data = path.read_bytes()
-        link = esc(path.name)
-        if path.suffix in (".csv", ".json", ".toml") and len(data) <= EMBED_LIMIT:
-            link = f'<a download="{esc(path.name)}" href="{data_uri(data, _MIME[path.suffix])}">{link}</a>'
-        rows.append([link, f"{len(data):,}", f'<span class="mono hash">{hashlib.sha256(data).hexdigest()}</span>'])
+    for name, path in _folder_files(run):
+        size = path.stat().st_size
+        link = esc(name)
+        if path.suffix in (".csv", ".json", ".toml") and size <= EMBED_LIMIT:
+            link = f'<a download="{esc(name)}" href="{data_uri(path.read_bytes(), _MIME[path.suffix])}">{link}</a>'
+        rows.append([link, f"{size:,}", f'<span class="mono hash">{_sha256(path)}</span>'])
     return rows
 
 
@@ -271,13 +296,13 @@ def nonlinear_critical(run: ResultsFolder) -> tuple[dict, str] | None:
 def _linear_cards(linear: dict) -> list[str]:
     best, key = linear.get("critical_speed"), "linear.critical_speed"
     if not best:
-        reason = esc(linear.get("no_critical_speed", "the linear analysis was not run"))
+        reason = esc(linear.get("no_critical_speed") or "the linear analysis was not run")
         return [_card("Linear critical speed", "none", reason, "main")]
-    speed = number(best["critical_speed_m_s"], f"{key}.critical_speed_m_s")
-    km_h = number(best["critical_speed_km_h"], f"{key}.critical_speed_km_h")
-    frequency = number(best["hunting_frequency_hz"], f"{key}.hunting_frequency_hz")
-    wavelength = number(best["hunting_wavelength_m"], f"{key}.hunting_wavelength_m")
-    return [_card("Linear critical speed", f"{speed} m/s", f"{km_h} km/h · {esc(best.get('method', ''))}", "main"),
+    speed = number(best.get("critical_speed_m_s"), f"{key}.critical_speed_m_s")
+    km_h = number(best.get("critical_speed_km_h"), f"{key}.critical_speed_km_h")
+    frequency = number(best.get("hunting_frequency_hz"), f"{key}.hunting_frequency_hz")
+    wavelength = number(best.get("hunting_wavelength_m"), f"{key}.hunting_wavelength_m")
+    return [_card("Linear critical speed", f"{speed} m/s", f"{km_h} km/h · {esc(best.get('method') or '')}", "main"),
             _card("Hunting at the critical speed", f"{frequency} Hz", f"wavelength {wavelength} m")]
 
 
@@ -299,7 +324,7 @@ def summary_box(run: ResultsFolder) -> str:
     responses = linear.get("responses") or []
     if responses:
         lines = [f"{number(r.get('speed_m_s'), f'linear.responses.{k}.speed_m_s')} m/s "
-                 f"{badge(str(r.get('classification', '')))}" for k, r in enumerate(responses)]
+                 f"{badge(str(r.get('classification') or ''))}" for k, r in enumerate(responses)]
         cards.append(_card("Linear responses", "", "<br>".join(lines)))
     return f'<div class="summary" id="summary">{"".join(cards)}</div>'
 
@@ -307,25 +332,35 @@ def summary_box(run: ResultsFolder) -> str:
 # ---------------------------------------------------------------- sections
 
 
-#: FieldSpec tables of the other config tables ("module:attribute", imported when shown).
-CONFIG_TABLE_FIELDS = {
-    "nonlinear": ("railstab.dynamics.params:NONLINEAR_FIELDS",),
-    "profiles": ("railstab.profiles.track:TRACK_FIELDS",),
-    "bifurcation": ("railstab.analysis.nonlinear_critical_speed:SETTINGS_FIELDS",
-                    "railstab.dynamics.carter_nonlinear:FLANGE_FIELDS"),
-}
+def _nonlinear_fields() -> dict[str, FieldSpec]:
+    from railstab.dynamics.params import NONLINEAR_FIELDS
+
+    return dict(NONLINEAR_FIELDS)
+
+
+def _profiles_fields() -> dict[str, FieldSpec]:
+    from railstab.profiles.track import TRACK_FIELDS
+
+    return dict(TRACK_FIELDS)
+
+
+def _bifurcation_fields() -> dict[str, FieldSpec]:
+    from railstab.analysis.nonlinear_critical_speed import SETTINGS_FIELDS
+    from railstab.dynamics.carter_nonlinear import FLANGE_FIELDS
+
+    return {**SETTINGS_FIELDS, **FLANGE_FIELDS}
+
+
+#: The FieldSpecs of the other config tables, imported only when a report shows that table
+#: (they live in the packages of the models, which a linear-only report does not need).
+CONFIG_TABLE_FIELDS = {"nonlinear": _nonlinear_fields, "profiles": _profiles_fields,
+                       "bifurcation": _bifurcation_fields}
 
 
 def table_fields(table_name: str) -> dict[str, FieldSpec]:
     """The FieldSpecs of a config table other than [wheelset]/[analysis] (empty when unknown)."""
-    specs = {}
-    for ref in CONFIG_TABLE_FIELDS.get(table_name, ()):
-        module, _, attribute = ref.partition(":")
-        try:
-            specs.update(getattr(importlib.import_module(module), attribute))
-        except (ImportError, AttributeError):  # that package is absent: plain key/value rows
-            continue
-    return specs
+    fields = CONFIG_TABLE_FIELDS.get(table_name)
+    return fields() if fields else {}
 
 
 def _spec_rows(specs: dict[str, FieldSpec], values: dict, key: str) -> list[list[str]]:
@@ -345,7 +380,7 @@ def inputs_section(run: ResultsFolder) -> str:
     header = ["Parameter", "Symbol", "Value", "Unit", "TOML key"]
     wheelset = {k: v for k, v in config.wheelset.to_dict().items() if k != "name"}
     out = [f"<p>Wheelset <b>{esc(config.wheelset.name)}</b>, from <code>config.toml</code> "
-           f"(originally <code>{esc((run.section('linear') or {}).get('config_source', config.source))}</code>). "
+           f"(originally <code>{esc((run.section('linear') or {}).get('config_source') or config.source)}</code>). "
            "SI units; x forward, y lateral (left), z up.</p>",
            "<h3>Wheelset</h3>",
            table(header, _spec_rows(WHEELSET_FIELDS, wheelset, "config.wheelset"), "params")]
@@ -372,17 +407,26 @@ _METHOD_TEXT = {"closed-form": "Routh–Hurwitz condition, closed form",
 def _linear_critical(linear: dict) -> list[str]:
     best, key = linear.get("critical_speed"), "linear.critical_speed"
     if not best:
-        return [note(f"No critical speed: {esc(linear.get('no_critical_speed', ''))}", "warn")]
+        return [note(f"No critical speed: {esc(linear.get('no_critical_speed') or '')}", "warn")]
     out = [quantity_table({k: v for k, v in best.items() if k != "crossings"}, key)]
     methods = linear.get("critical_speed_by_method") or {}
-    rows = [[esc(m), esc(_METHOD_TEXT.get(m, "")), number(v, f"linear.critical_speed_by_method.{m}")]
-            for m, v in methods.items()]
-    out += ["<h3>By method</h3>", table(["Method", "Procedure", header_cell("V_c", "m/s")], rows)]
-    rows = [[number(c["speed_m_s"], f"{key}.crossings.{k}.speed_m_s"), esc(c["direction"])]
+    costs = linear.get("eigenvalue_problems_by_method") or {}
+    rows = [[esc(m), esc(_METHOD_TEXT.get(m, "")), number(v, f"linear.critical_speed_by_method.{m}"),
+             _cost_html(costs.get(m), f"linear.eigenvalue_problems_by_method.{m}")] for m, v in methods.items()]
+    out += ["<h3>By method</h3>",
+            table(["Method", "Procedure", header_cell("V_c", "m/s"), "Eigenvalue problems solved"], rows)]
+    rows = [[number(c.get("speed_m_s"), f"{key}.crossings.{k}.speed_m_s"), esc(c.get("direction") or "")]
             for k, c in enumerate(best.get("crossings") or [])]
     out += ["<h3>Stability boundary crossings in the scan</h3>",
             table([header_cell("Speed", "m/s"), "Direction"], rows, "quantities")]
     return out
+
+
+def _cost_html(count, key: str) -> str:
+    """Eigenvalue problems a method solved; the explicit Routh–Hurwitz formula solves none."""
+    if count is None:
+        return ""
+    return number(count, key) + (" (explicit formula)" if count == 0 else "")
 
 
 def _linear_part(run: ResultsFolder, body, heading: str = "<h3>Linear model</h3>") -> list[str]:
@@ -395,7 +439,7 @@ def _linear_critical_and_notes(linear: dict) -> list[str]:
     out = _linear_critical(linear)
     if linear.get("steady_curving"):
         out += ["<h3>Steady curving</h3>", quantity_table(linear["steady_curving"], "linear.steady_curving")]
-    return out + [note(esc(text)) for text in linear.get("notes", [])]
+    return out + [note(esc(text)) for text in linear.get("notes") or []]
 
 
 def critical_section(run: ResultsFolder) -> str:
@@ -460,24 +504,21 @@ def _row_table(rows: list[dict], key: str) -> str:
     if any("label" in row for row in rows):
         header.insert(0, "Run")
         for line, row in zip(body, rows):
-            line.insert(0, esc(row.get("label", "")))
+            line.insert(0, esc(row.get("label") or ""))
     return table(header, body, "wide")
 
 
 def nonlinear_runs(run: ResultsFolder) -> list[dict]:
     """The ``nonlinear.runs`` entries (empty without a nonlinear section)."""
-    runs = (run.section("nonlinear") or {}).get("runs") or []
-    if not isinstance(runs, list) or not all(isinstance(entry, dict) for entry in runs):
-        raise RailstabInputError("results.json nonlinear.runs", type(runs).__name__, "a list of runs (JSON objects)")
-    return runs
+    return (run.section("nonlinear") or {}).get("runs") or []
 
 
 def _nonlinear_responses(run: ResultsFolder) -> list[str]:
     nonlinear = run.section("nonlinear")
     if nonlinear is None:
         return [note("Nonlinear model: not run.", "notrun")]
-    out = [f"<p>Model <b>{esc(nonlinear.get('model', ''))}</b>, status {badge(nonlinear.get('status', 'unknown'))}. "
-           f"{esc(nonlinear.get('description', ''))}</p>"]
+    out = [f"<p>Model <b>{esc(nonlinear.get('model') or '')}</b>, status {badge(nonlinear.get('status') or 'unknown')}. "
+           f"{esc(nonlinear.get('description') or '')}</p>"]
     if isinstance(nonlinear.get("summary"), dict):
         out.append(quantity_table(nonlinear["summary"], "nonlinear.summary"))
     runs = nonlinear_runs(run)
@@ -502,7 +543,7 @@ def contact_section(run: ResultsFolder) -> str:
     out = []
     for k, entry in enumerate(nonlinear_runs(run)):
         if entry.get("contact_forces"):
-            out += [f"<h3>{esc(entry.get('label', f'Run {k + 1}'))}</h3>",
+            out += [f"<h3>{esc(entry.get('label') or f'Run {k + 1}')}</h3>",
                     figure_html(run, entry["contact_forces"], f"nonlinear.runs.{k}.contact_forces")]
     return "\n".join(out) or note("Contact forces: not run (no nonlinear simulation with contact forces "
                                   "in this folder).", "notrun")
@@ -513,7 +554,7 @@ def bifurcation_section(run: ResultsFolder) -> str:
     bif = run.section("bifurcation")
     if bif is None:
         return note("Bifurcation analysis: not run.", "notrun")
-    out = [f"<p>Status {badge(bif.get('status', 'unknown'))}.</p>"]
+    out = [f"<p>Status {badge(bif.get('status') or 'unknown')}.</p>"]
     if isinstance(bif.get("summary"), dict):
         out.append(quantity_table(bif["summary"], "bifurcation.summary"))
     out += [figure_html(run, spec, f"bifurcation.figures.{k}") for k, spec in enumerate(bif.get("figures") or [])]
@@ -542,7 +583,7 @@ def provenance_section(run: ResultsFolder, built: str) -> str:
     results = run.results
     rows = [["railstab version of the results", esc(results.get("railstab_version"))],
             ["railstab version of this report", esc(__version__)],
-            ["Results written (UTC)", esc(results.get("created_utc", "not recorded"))],
+            ["Results written (UTC)", esc(results.get("created_utc") or "not recorded")],
             ["Report built (UTC)", esc(built)],
             ["Configuration sha256", f'<span class="mono hash">{esc(recorded_sha256(results) or "")}</span>'],
             ["config.toml sha256 (Config.sha256)", f'<span class="mono hash">{esc(run.config.sha256())}</span>']]
@@ -572,7 +613,7 @@ def render_report(folder, built: str | None = None) -> str:
                 for sid, heading in SECTIONS]
     name = esc(run.config.wheelset.name)
     subtitle = (f"railstab {esc(run.results.get('railstab_version'))} · results of "
-                f"{esc(run.results.get('created_utc', 'unknown date'))} UTC · configuration sha256 "
+                f"{esc(run.results.get('created_utc') or 'unknown date')} UTC · configuration sha256 "
                 f'<span class="mono">{esc((recorded_sha256(run.results) or "")[:12])}…</span>')
     footer = (f"Generated by railstab {esc(__version__)} on {esc(built)} UTC from the results.json, config.toml "
               "and data files listed under Provenance. railstab: lateral stability of railway vehicles.")

@@ -54,6 +54,12 @@ def split_unit(key: str) -> tuple[str, str]:
     return key.replace("_", " "), ""
 
 
+def unit_key(name: str, unit: str) -> str:
+    """The results key of a quantity ``name`` in ``unit`` (inverse of :func:`split_unit`):
+    ``("speed_min", "m/s")`` -> ``"speed_min_m_s"``; dimensionless (``-``) and unknown units add nothing."""
+    return name + next((suffix for suffix, known in UNIT_SUFFIXES if known == unit), "")
+
+
 def unit_html(unit: str) -> str:
     """A unit with powers as superscripts (``kg m^2`` -> kg m<sup>2</sup>); ``-`` is dimensionless."""
     if unit in ("", "-"):
@@ -78,6 +84,8 @@ def format_number(value) -> str:
         return "—"
     if isinstance(value, bool):
         return "yes" if value else "no"
+    if not isinstance(value, (int, float)):  # a hand-edited results.json: show what is there
+        return esc(value)
     if isinstance(value, int):
         text = str(value)
     else:
@@ -98,7 +106,7 @@ def number(value, key: str) -> str:
 def value_html(value, key: str) -> str:
     """A results value of any kind: number, complex ``{"re", "im"}``, list, string or ``None``."""
     if isinstance(value, dict) and set(value) == {"re", "im"}:
-        plus = "" if value["im"] is not None and value["im"] < 0 else "+ "
+        plus = "" if isinstance(value["im"], (int, float)) and value["im"] < 0 else "+ "
         return (f'<span class="complex">{number(value["re"], key + ".re")} {plus}'
                 f'{number(value["im"], key + ".im")}<i>i</i></span>')
     if isinstance(value, list):
