@@ -23,6 +23,24 @@ from railstab.linear import (
 )
 from railstab.linear.stability import NoCriticalSpeed, wheelset_state_matrix
 
+#: A response is called "critical" (neither stable nor unstable to the eye or to the envelope fit)
+#: when its hunting amplitude changes by at most this fraction over the response:
+#: |max Re λ| · t_end <= NEUTRAL_AMPLITUDE_CHANGE.
+NEUTRAL_AMPLITUDE_CHANGE = 0.01
+
+
+def response_classification(eigen, duration: float) -> str:
+    """'stable', 'critical' or 'unstable' of a time response of ``duration`` [s] at the speed of
+    ``eigen`` (an :class:`~railstab.linear.stability.EigenResult`).
+
+    Critical when |max Re λ| · duration <= :data:`NEUTRAL_AMPLITUDE_CHANGE` (e.g. 74.26 m/s, 1.2e-4 1/s
+    above the critical speed 74.2595 m/s: the amplitude changes by 0.06 % in 5 s); otherwise the
+    classification of the eigenvalues (:func:`railstab.linear.classify`).
+    """
+    if abs(eigen.max_real_part) * duration <= NEUTRAL_AMPLITUDE_CHANGE:
+        return "critical"
+    return eigen.classification
+
 
 @dataclass(frozen=True)
 class EigenLoci:
@@ -73,6 +91,7 @@ class LinearStudy:
     responses: list  # LinearResponse per response speed
     envelopes: list  # EnvelopeFit or None per response
     eigen: list  # EigenResult per response speed
+    classifications: list  # response_classification per response speed
     steady: object = None  # SteadyCurving when the track is curved
     notes: list = field(default_factory=list)
 
@@ -85,18 +104,21 @@ class LinearStudy:
         """The numbers of ``results.json`` (SI units, km/h where named)."""
         out = {"config_source": self.config.source, "config_sha256": self.config.sha256()}
         if self.critical:
-            best = self.critical["closed-form"]
-            out["critical_speed"] = best.to_dict()
+            best = self.critical["closed-form"].to_dict()
+            del best["eigenvalue_evaluations"]  # the cost of each method is in eigenvalue_problems_by_method
+            out["critical_speed"] = best
             out["critical_speed_by_method"] = {m: r.speed for m, r in self.critical.items()}
+            out["eigenvalue_problems_by_method"] = {m: r.evaluations for m, r in self.critical.items()}
         else:
             out["critical_speed"] = None
             out["no_critical_speed"] = self.no_critical_speed
         out["responses"] = []
-        for response, envelope, eig in zip(self.responses, self.envelopes, self.eigen):
+        for response, envelope, eig, classification in zip(self.responses, self.envelopes, self.eigen,
+                                                           self.classifications):
             hunting = eig.hunting_mode
             out["responses"].append({
                 "speed_m_s": response.speed,
-                "classification": eig.classification,
+                "classification": classification,
                 "max_real_part_1_s": eig.max_real_part,
                 "hunting_eigenvalue": hunting.eigenvalue if hunting else None,
                 "hunting_frequency_hz": hunting.frequency_hz if hunting else None,
@@ -140,6 +162,11 @@ def run_linear_study(config, methods=("closed-form", "brent", "sweep")) -> Linea
             envelopes.append(envelope_fit(response.time, response.lateral, skip=0.1 * settings.duration))
         except RailstabInputError:
             envelopes.append(None)
+    classifications = [response_classification(eig, settings.duration) for eig in eigen]
+    if "critical" in classifications:
+        notes.append(f"A response is called critical when |max Re λ| · t_end ≤ {NEUTRAL_AMPLITUDE_CHANGE:g}: "
+                     f"its amplitude changes by at most {NEUTRAL_AMPLITUDE_CHANGE:.0%} over the "
+                     f"{settings.duration:g} s shown.")
     steady = None
     if wheelset.track_curvature != 0 or wheelset.cant != 0:
         steady = steady_curving(wheelset, settings.response_speeds[0])
@@ -147,4 +174,5 @@ def run_linear_study(config, methods=("closed-form", "brent", "sweep")) -> Linea
                  f"{settings.speed_min:g} m/s and the paper's sweep at {settings.sweep_step:g} m/s.")
     return LinearStudy(config=config, critical=critical, no_critical_speed=reason,
                        loci=eigen_loci(wheelset, speeds), responses=responses,
-                       envelopes=envelopes, eigen=eigen, steady=steady, notes=notes)
+                       envelopes=envelopes, eigen=eigen, classifications=classifications, steady=steady,
+                       notes=notes)

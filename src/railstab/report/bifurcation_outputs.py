@@ -4,9 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from railstab.analysis.nonlinear_critical_speed import SETTINGS_FIELDS
 from railstab.errors import RunStatus
 from railstab.io import write_csv_atomic
 from railstab.report.bifurcation_plots import bifurcation_figure
+from railstab.report.html_parts import unit_key
 from railstab.report.plotting import save_figure
 
 METHOD_TEXT = (
@@ -52,5 +54,16 @@ def write_bifurcation_section(result, folder: Path, figures: bool = True) -> tup
         figure["file"] = "bifurcation.png"
     status = RunStatus.COMPLETED if result.branch.orbits else RunStatus.SOLVER_FAILURE
     section = {"status": status.value, "method": METHOD_TEXT, "references": REFERENCES,
-               "summary": result.to_dict(), "figures": [figure]}
+               "summary": summary_of(result), "figures": [figure]}
     return files, section
+
+
+def summary_of(result) -> dict:
+    """``result.to_dict()`` as results.json keeps it: settings keyed with their units (the report
+    labels units from the key suffixes), no note when there is nothing to note."""
+    summary = result.to_dict()
+    summary["settings"] = {unit_key(name, SETTINGS_FIELDS[name].unit if name in SETTINGS_FIELDS else ""): value
+                           for name, value in summary["settings"].items()}
+    if not summary["nonlinear_critical_speed_note"]:
+        del summary["nonlinear_critical_speed_note"]
+    return summary

@@ -43,12 +43,12 @@ def linear_figure_specs(study, figures: bool = True) -> list[dict]:
          "caption": "Largest real part of the eigenvalues of A(V) (top) and damping ratio ζ = −Re λ/|λ| of "
                     "the least-damped oscillatory mode (bottom) against speed; dashed: the critical speed."},
     ]
-    for response, eig in zip(study.responses, study.eigen):
+    for response, classification in zip(study.responses, study.classifications):
         stem = response_stem(response.speed)
         specs.append({"section": "responses", "file": f"{stem}.png", "csv": f"{stem}.csv", "x": "time_s",
                       "y": ["y_m"],
                       "caption": f"Lateral displacement y(t) at V = {response.speed:g} m/s from "
-                                 f"y0 = {settings.initial_lateral_offset:g} m ({eig.classification})."})
+                                 f"y0 = {settings.initial_lateral_offset:g} m ({classification})."})
     if not figures:
         specs = [{k: v for k, v in spec.items() if k != "file"} for spec in specs if "csv" in spec]
     return specs
@@ -76,9 +76,9 @@ def write_linear_section(study, folder: Path, figures: bool = True) -> tuple[dic
         save_figure(root_locus_figure(study.loci, vc), folder / "root_locus.png")
         save_figure(stability_figure(study.loci, vc), folder / "stability.png")
         files["png"] += ["root_locus.png", "stability.png"]
-        for response, eig in zip(study.responses, study.eigen):
+        for response, classification in zip(study.responses, study.classifications):
             stem = response_stem(response.speed)
-            save_figure(response_figure(response, eig.classification), folder / f"{stem}.png")
+            save_figure(response_figure(response, classification), folder / f"{stem}.png")
             files["png"].append(f"{stem}.png")
     return files, linear_section(study, figures)
 
