@@ -189,6 +189,8 @@ def test_an_unreachable_scheduler_fails_fast_with_exit_2(tmp_path):
                           capture_output=True, text=True, timeout=60)
     assert done.returncode == 2
     assert "could not connect within 2 s" in done.stderr and "Traceback" not in done.stderr
+    assert done.stderr.count("\n") == 1  # nothing from the client's finaliser at exit
+    assert not (tmp_path / "r").exists()  # nothing written before the connection
     assert time.monotonic() - start < 45  # 2 s timeout + interpreter start-up on a loaded machine
 
 

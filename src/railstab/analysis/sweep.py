@@ -26,6 +26,7 @@ never of the machine, so a sweep resumed on another cluster is batched the same.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import json
@@ -42,6 +43,7 @@ from railstab.analysis.sweep_evaluators import Evaluator, get_evaluator, run_bat
 from railstab.analysis.sweep_store import (
     FORMATS,
     MANIFEST,
+    check_output,
     load_sweep,
     prepare_output,
     read_manifest,
@@ -213,8 +215,8 @@ def _tasks(plan: SweepPlan, todo: list, inflight: dict):
 
 def run_sweep(config=None, params=(), *, designs_csv=None, samples=None, sampling="monte-carlo", seed=0,
               analysis="critical-speed", out=None, format="parquet", scheduler=None, workers=None,
-              batch_size=None, overwrite=False, progress=False, connect_timeout=10.0, callback=None,
-              load=True) -> SweepResult:
+              batch_size=None, overwrite=False, progress=False, connect_timeout=10.0, security=None,
+              callback=None, load=True) -> SweepResult:
     """Run a parameter study.
 
     Parameters
@@ -235,8 +237,9 @@ def run_sweep(config=None, params=(), *, designs_csv=None, samples=None, samplin
         Output folder (partitioned Parquet, or CSV parts with ``format="csv"``);
         an existing folder of the same sweep is resumed.  Without it the results
         are kept in memory only.
-    scheduler : {"serial", "local"} or "tcp://HOST:PORT", optional
-        Default: serial for vectorised analyses, local Dask cluster otherwise.
+    scheduler : {"serial", "local"} or "tcp://HOST:PORT", "tls://HOST:PORT", optional
+        Default: serial for vectorised analyses, local Dask cluster otherwise.  A
+        scheduler runs pickled code: connect only to one you control.
     workers : int, optional
         Worker processes of a local cluster (default: one per core).
     batch_size : int, optional
@@ -246,7 +249,11 @@ def run_sweep(config=None, params=(), *, designs_csv=None, samples=None, samplin
     progress : bool
         A tqdm progress bar with ETA on stderr.
     connect_timeout : float
-        Seconds to wait for a remote scheduler [s].
+        Seconds the connection to a scheduler may take, the handshake included [s].
+    security : distributed.security.Security, optional
+        TLS credentials of a ``tls://`` scheduler
+        (:func:`railstab.analysis.sweep_dask.scheduler_security`; default: Dask's
+        configuration ``distributed.comm.tls.*``).
     callback : callable, optional
         ``callback(batch, done, total)`` after each batch is written.
     load : bool
@@ -262,18 +269,22 @@ def run_sweep(config=None, params=(), *, designs_csv=None, samples=None, samplin
     if format not in FORMATS:
         raise RailstabInputError("--format", format, f"one of {', '.join(FORMATS)}")
     scheduler = _check_scheduler(scheduler or ("serial" if plan.evaluator.vectorised else "local"))
-    done = prepare_output(out, plan.manifest(format), overwrite) if out is not None else set()
+    manifest = plan.manifest(format)
+    done = check_output(out, manifest, overwrite) if out is not None else set()
     todo = [b for b in range(plan.batches) if b not in done]
     stats = SweepStats(designs=plan.designs.size, batches=plan.batches, batches_resumed=len(done),
                        scheduler=scheduler)
-    collector = _Collector(plan, stats, out, format, _progress_bar(plan, done, progress), callback)
     began = time.perf_counter()
-    try:
-        if todo:
-            tasks = _tasks(plan, todo, collector.inflight)
-            _execute(plan, tasks, scheduler, workers, connect_timeout, collector.on_result, stats)
-    finally:
-        collector.bar.close()
+    # Connect first: a scheduler that cannot be reached leaves --out as it was.
+    with _executor(plan, scheduler if todo else "serial", workers, connect_timeout, security, stats) as execute:
+        if out is not None:
+            prepare_output(out, manifest, overwrite)
+        collector = _Collector(plan, stats, out, format, _progress_bar(plan, done, progress), callback)
+        try:
+            if todo:
+                execute(_tasks(plan, todo, collector.inflight), collector.on_result)
+        finally:
+            collector.bar.close()
     stats.wall_seconds = time.perf_counter() - began
     result = SweepResult(plan=plan, stats=stats, out=Path(out) if out is not None else None)
     if out is not None:
@@ -329,23 +340,32 @@ def _batching_of_existing(plan: SweepPlan, out) -> SweepPlan:
     return dataclasses.replace(plan, batch_size=old["batch_size"])
 
 
-def _execute(plan, tasks, scheduler, workers, connect_timeout, on_result, stats) -> None:
-    """Run the ``(batch, args)`` of ``tasks`` with ``scheduler``; ``on_result`` each."""
-    began = time.perf_counter()
+@contextlib.contextmanager
+def _executor(plan, scheduler, workers, connect_timeout, security, stats):
+    """``execute(tasks, on_result)``: run the ``(batch, args)`` of ``tasks`` with ``scheduler``
+    and call ``on_result`` on each; a Dask scheduler is connected on entering the block."""
     if scheduler == "serial":
-        for batch, args in tasks:
-            on_result(batch, run_batch(*args))
-        stats.run_seconds = time.perf_counter() - began
+        def execute(tasks, on_result):
+            began = time.perf_counter()
+            for batch, args in tasks:
+                on_result(batch, run_batch(*args))
+            stats.run_seconds = time.perf_counter() - began
+
+        yield execute
         return
     from railstab.analysis.sweep_dask import dask_client, run_on_dask, worker_threads
 
-    with dask_client(scheduler, workers, connect_timeout) as client:
+    with dask_client(scheduler, workers, connect_timeout, security) as client:
         client.run(warm_up, plan.evaluator)  # import the analysis' modules on every worker
-        began = time.perf_counter()
-        stats.workers = worker_threads(client)
-        run_on_dask(client, run_batch, tasks, on_result,
-                    key_prefix=f"railstab-sweep-{plan.definition_sha256()[:16]}")
-        stats.run_seconds = time.perf_counter() - began
+
+        def execute(tasks, on_result):
+            began = time.perf_counter()
+            stats.workers = worker_threads(client)
+            run_on_dask(client, run_batch, tasks, on_result,
+                        key_prefix=f"railstab-sweep-{plan.definition_sha256()[:16]}")
+            stats.run_seconds = time.perf_counter() - began
+
+        yield execute
 
 
 def _frame(tables: dict):

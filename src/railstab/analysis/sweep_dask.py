@@ -1,10 +1,14 @@
 """Running the batches of a sweep on Dask (optional extra ``railstab[sweep]``).
 
 ``scheduler="local"`` starts an in-process :class:`distributed.LocalCluster` with
-one single-threaded worker process per core; ``"tcp://HOST:PORT"`` connects to a
-running scheduler (dask-jobqueue, Kubernetes, ``dask scheduler`` + ``dask
-worker``), which needs nothing more from railstab than being importable on the
-workers.  Only a bounded window of batches is in flight at a time (a few per
+one single-threaded worker process per core; ``"tcp://HOST:PORT"`` (or
+``"tls://HOST:PORT"``, with the certificates of :func:`scheduler_security`)
+connects to a running scheduler (dask-jobqueue, Kubernetes, ``dask scheduler`` +
+``dask worker``), which needs nothing more from railstab than being importable on
+the workers.  Connecting to a scheduler trusts it and its workers completely:
+Dask sends pickled functions and data both ways, and unpickling runs code, so
+connect only to schedulers you control (TLS authenticates them; it does not make
+an untrusted one safe).  Only a bounded window of batches is in flight at a time (a few per
 worker thread), so the designs of a huge sweep are never all in memory and a
 killed client loses at most that window.  Tasks lost with a killed worker are
 rerun by the scheduler on the others (``retries`` more if they fail).
@@ -14,9 +18,12 @@ from __future__ import annotations
 
 import concurrent.futures
 import contextlib
+import functools
 import logging
 import os
+import ssl
 import warnings
+from pathlib import Path
 
 from railstab.errors import RailstabInputError
 
@@ -38,12 +45,99 @@ def import_distributed():
     return distributed
 
 
+#: The TLS options of the command line and the arguments of :class:`distributed.security.Security`.
+TLS_OPTIONS = {"--tls-ca-file": "tls_ca_file", "--tls-cert": "tls_client_cert", "--tls-key": "tls_client_key"}
+
+
+def scheduler_security(scheduler: str, tls_ca_file=None, tls_cert=None, tls_key=None):
+    """The :class:`distributed.security.Security` of a connection to ``scheduler``.
+
+    Parameters
+    ----------
+    scheduler : str
+        The scheduler address (``tls://HOST:PORT`` needs TLS credentials).
+    tls_ca_file, tls_cert, tls_key : path, optional
+        PEM files: the certificate authority that signed the scheduler's certificate,
+        and the client's own certificate and key (Dask's TLS authenticates both ends,
+        so the CA file and a certificate are both needed).
+        Without them, Dask's configuration ``distributed.comm.tls.ca-file`` /
+        ``distributed.comm.tls.client.cert`` / ``.key`` applies (``~/.config/dask/*.yaml``
+        or ``DASK_DISTRIBUTED__COMM__TLS__CA_FILE``...).
+
+    Raises
+    ------
+    RailstabInputError
+        A file that is not a readable PEM file, TLS files for a scheduler that is not
+        ``tls://``, or a ``tls://`` scheduler without credentials.
+    """
+    import_distributed()
+    from distributed.security import Security
+
+    files = {option: value for option, value in zip(TLS_OPTIONS, (tls_ca_file, tls_cert, tls_key))
+             if value is not None}
+    tls = str(scheduler).startswith("tls://")
+    if files and not tls:
+        option, value = next(iter(files.items()))
+        raise RailstabInputError(option, str(value), "TLS files for a tls://HOST:PORT scheduler only")
+    for option, value in files.items():
+        if not Path(value).is_file():
+            raise RailstabInputError(option, str(value), "an existing PEM file")
+    security = Security(**{TLS_OPTIONS[o]: str(v) for o, v in files.items()}, require_encryption=tls or None)
+    try:
+        context = security.get_connection_args("client").get("ssl_context")
+    except (OSError, ssl.SSLError, ValueError) as exc:
+        option = next(iter(files), "distributed.comm.tls")
+        raise RailstabInputError(option, str(files.get(option, "Dask configuration")),
+                                 f"PEM certificate and key files that load ({exc})") from None
+    if tls and context is None:
+        raise RailstabInputError("--scheduler", scheduler, "TLS credentials for a tls:// scheduler (Dask's TLS "
+                                 "authenticates both ends): --tls-ca-file and --tls-cert (with --tls-key unless "
+                                 "the key is in the certificate file), or Dask's distributed.comm.tls.* "
+                                 "configuration")
+    return security
+
+
+@functools.cache
+def _bounded_client():
+    """A :class:`distributed.Client` whose whole start, handshake included, ends within its timeout.
+
+    ``Client(timeout=...)`` bounds only the TCP connect: a scheduler that accepts the
+    connection and never answers the handshake would keep it waiting far longer.
+    """
+    distributed = import_distributed()
+
+    class BoundedClient(distributed.Client):
+        def start(self, **kwargs):
+            try:
+                super().start(callback_timeout=kwargs.get("timeout"), **kwargs)
+            except BaseException:
+                # A client that never connected has nothing to close; marked closed, its
+                # finaliser does not try (and print a traceback when that times out).
+                with contextlib.suppress(Exception):
+                    self.close(timeout=1)
+                self.status = "closed"
+                raise
+
+    return BoundedClient
+
+
 @contextlib.contextmanager
-def dask_client(scheduler: str, workers: int | None = None, timeout: float = 10.0):
+def dask_client(scheduler: str, workers: int | None = None, timeout: float = 10.0, security=None):
     """A connected :class:`distributed.Client` (and its local cluster, if any).
 
     The client's own log of a lost scheduler (a traceback) is silenced: the
     sweep reports it in one line.
+
+    Parameters
+    ----------
+    scheduler : str
+        ``"local"`` or a scheduler address.
+    workers : int, optional
+        Worker processes of a local cluster.
+    timeout : float
+        Seconds the connection may take, the handshake included [s].
+    security : distributed.security.Security, optional
+        TLS credentials (:func:`scheduler_security`; default: Dask's configuration).
 
     Raises
     ------
@@ -64,8 +158,10 @@ def dask_client(scheduler: str, workers: int | None = None, timeout: float = 10.
         # loggers would print tracebacks for it (distributed.batched logs one at INFO).
         for name in ("distributed.client", "distributed.batched", "distributed.comm"):
             stack.enter_context(_quiet_logs(name))
+        if security is None and scheduler != "local":
+            security = scheduler_security(scheduler)
         try:
-            client = distributed.Client(address, timeout=timeout, set_as_default=False)
+            client = _bounded_client()(address, timeout=timeout, set_as_default=False, security=security)
         except (OSError, TimeoutError, ValueError) as exc:
             raise RailstabInputError("--scheduler", scheduler, f"a reachable Dask scheduler address "
                                      f"(tcp://HOST:PORT); could not connect within {timeout:g} s "

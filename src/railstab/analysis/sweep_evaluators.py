@@ -22,8 +22,11 @@ from __future__ import annotations
 
 import functools
 import importlib
+import inspect
 import math
+import re
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Callable
 
@@ -56,6 +59,9 @@ class Evaluator:
     check : callable, optional
         ``check(config_dict, design)`` raises :class:`RailstabInputError` for a
         design the analysis will refuse (cheap: run before the sweep starts).
+    outputs : tuple of str
+        The output columns, when known before the sweep (every part file has them,
+        NaN where a design gave none); empty: known from the results only.
     """
 
     name: str
@@ -65,6 +71,13 @@ class Evaluator:
     wheelset_only: bool = False
     description: str = ""
     check: Callable | None = None
+    outputs: tuple = ()
+
+    def check_output(self, value: str | None, option: str = "--value") -> None:
+        """Raise :class:`RailstabInputError` if ``value`` is not one of the declared numeric outputs."""
+        numeric = [name for name in self.outputs if name != "status"]
+        if value is not None and numeric and value not in numeric:
+            raise RailstabInputError(option, value, f"an output column of {self.name}: {', '.join(numeric)}")
 
 
 def design_config(config_dict: dict, design: dict):
@@ -83,12 +96,13 @@ def _plain(value):
     return value.item() if isinstance(value, np.generic) else value
 
 
-def evaluate_rows(evaluate: Callable, config_dict: dict, columns: dict) -> dict:
+def evaluate_rows(evaluate: Callable, config_dict: dict, columns: dict, outputs: tuple = ()) -> dict:
     """Run a per-design ``evaluate`` over a batch; {output: array} in design order.
 
-    Every row gets every output (NaN / "" where a design did not return it) and a
-    ``status`` (``"completed"`` unless the design's function said otherwise).
-    A :class:`RailstabInputError` of one design (e.g. no critical speed) gives NaN
+    Every row gets every output (the declared ``outputs`` and whatever a design
+    returned; NaN / "" where a design did not return it) and a ``status``
+    (``"completed"`` unless the design's function said otherwise).  A
+    :class:`RailstabInputError` of one design (e.g. no critical speed) gives NaN
     outputs and its message as status.
     """
     size = len(next(iter(columns.values()))) if columns else 1
@@ -96,12 +110,15 @@ def evaluate_rows(evaluate: Callable, config_dict: dict, columns: dict) -> dict:
     for i in range(size):
         design = {name: float(values[i]) for name, values in columns.items()}
         try:
-            row = dict(evaluate(config_dict, design))
+            row = evaluate(config_dict, design)
         except (RailstabInputError, ArithmeticError, np.linalg.LinAlgError) as exc:
             row = {"status": f"{exc.__class__.__name__}: {exc}"}
-        row.setdefault("status", STATUS_OK)
+        if not isinstance(row, Mapping):
+            raise RailstabInputError("--analysis", getattr(evaluate, "__qualname__", evaluate),
+                                     f"a function returning a dict of outputs (it returned {type(row).__name__})")
+        row = {"status": STATUS_OK, **row}
         rows.append(row)
-    names = list(dict.fromkeys(k for row in rows for k in row))
+    names = list(dict.fromkeys([*outputs, *(k for row in rows for k in row)]))
     out = {}
     for name in names:
         values = [row.get(name) for row in rows]
@@ -165,12 +182,14 @@ def _return(value, _config_dict):
 
 
 def per_design(evaluate: Callable, name: str, seconds: "float | Callable" = 1.0,
-               description: str = "", check: Callable | None = None) -> Evaluator:
+               description: str = "", check: Callable | None = None, outputs: tuple = ()) -> Evaluator:
     """An :class:`Evaluator` from a per-design ``evaluate(config_dict, design)``."""
     cost = seconds if callable(seconds) else _constant(float(seconds))
-    return Evaluator(name=name, batch=functools.partial(evaluate_rows, evaluate), seconds_per_design=cost,
+    outputs = tuple(dict.fromkeys([*outputs, "status"])) if outputs else ()
+    return Evaluator(name=name, batch=functools.partial(evaluate_rows, evaluate, outputs=outputs),
+                     seconds_per_design=cost,
                      description=description or (evaluate.__doc__ or "").strip().split("\n")[0],
-                     check=check or design_config)
+                     check=check or design_config, outputs=outputs)
 
 
 _REGISTRY: dict[str, Evaluator] = {}
@@ -199,10 +218,12 @@ def register_evaluator(evaluator: Evaluator) -> Evaluator:
 register_evaluator(Evaluator(
     name="critical-speed", batch=critical_speed_closed_form, seconds_per_design=_constant(1e-7),
     vectorised=True, wheelset_only=True,
-    description="Carter's linear critical speed, closed-form Routh-Hurwitz, vectorised"))
+    description="Carter's linear critical speed, closed-form Routh-Hurwitz, vectorised",
+    outputs=("critical_speed_m_s",)))
 register_evaluator(per_design(
     critical_speed_brent, "critical-speed-brent", _brent_seconds,
-    "Carter's linear critical speed by eigenvalue scan + Brent, one design at a time"))
+    "Carter's linear critical speed by eigenvalue scan + Brent, one design at a time",
+    outputs=("critical_speed_m_s", "hunting_frequency_hz")))
 
 
 def available_analyses() -> list[str]:
@@ -219,20 +240,33 @@ def get_evaluator(name: str) -> Evaluator:
         seconds = _import_function(seconds, name) if isinstance(seconds, str) else seconds
         check = _import_function(check, name) if check else None
         return register_evaluator(per_design(evaluate, name, seconds, description, check))
-    if ":" in name:
-        return per_design(_import_function(name, name), name)
-    raise RailstabInputError("--analysis", name, f"one of {', '.join(available_analyses())}, "
-                             "or package.module:function for your own evaluate(config_dict, design)")
+    allowed = (f"one of {', '.join(available_analyses())}, or package.module:function for your own "
+               "evaluate(config_dict, design) -> dict")
+    if not _IMPORT_PATH.fullmatch(str(name)):
+        raise RailstabInputError("--analysis", name, allowed)
+    function = _import_function(name, name)
+    try:
+        inspect.signature(function).bind({}, {})
+    except TypeError:
+        raise RailstabInputError("--analysis", name, "a function evaluate(config_dict, design) -> dict "
+                                 "(it does not take those two arguments)") from None
+    except ValueError:  # no signature to inspect (a built-in): the first design will tell
+        pass
+    return per_design(function, name)
+
+
+#: ``package.module:function`` of a user's own analysis.
+_IMPORT_PATH = re.compile(r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)*:[A-Za-z_]\w*")
 
 
 def _import_function(target: str, name: str) -> Callable:
     module_name, _, attr = target.partition(":")
     try:
         function = getattr(importlib.import_module(module_name), attr)
-    except (ImportError, AttributeError):
+    except (ImportError, AttributeError) as exc:
         raise RailstabInputError(
             "--analysis", name, f"an available analysis: {target} (evaluate(config_dict, design) -> dict) "
-            f"is not installed in this version of railstab") from None
+            f"is not installed or cannot be imported ({exc.__class__.__name__}: {exc})") from None
     if not callable(function):
         raise RailstabInputError("--analysis", name, f"{target} to be a function")
     return function

@@ -58,6 +58,17 @@ def output_summary(values) -> dict:
     return out
 
 
+#: The most frequent statuses a summary lists.
+TOP_STATUSES = 5
+
+
+def status_counts(statuses) -> dict:
+    """{status: number of designs}, the :data:`TOP_STATUSES` most frequent, most frequent first."""
+    names, counts = np.unique(np.asarray(statuses, dtype=str), return_counts=True)
+    order = np.argsort(-counts, kind="stable")[:TOP_STATUSES]
+    return {str(names[k]): int(counts[k]) for k in order}
+
+
 def sensitivities(frame, inputs, output: str) -> Sensitivity:
     """SRC and Spearman coefficients of ``output`` to each column of ``inputs``.
 

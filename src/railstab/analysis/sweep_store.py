@@ -65,6 +65,41 @@ def _our_files(out: Path) -> list:
             or (p.name.startswith((".part-", f".{MANIFEST}", f".{SUMMARY}")) and p.name.endswith(".tmp"))]
 
 
+def _same_sweep(out: Path, manifest: dict, overwrite: bool) -> bool:
+    """Whether ``out`` holds the sweep of ``manifest`` (to resume); checks ``out`` can take it.
+
+    With ``overwrite`` a damaged manifest counts as another sweep (its files are replaced).
+    """
+    if out.exists() and not out.is_dir():
+        raise RailstabInputError("--out", str(out), "a folder (it is a file)")
+    try:
+        old = read_manifest(out) if (out / MANIFEST).exists() else None
+    except RailstabInputError:
+        if not overwrite:
+            raise
+        old = None
+    same = old is not None and old["definition_sha256"] == manifest["definition_sha256"] and all(
+        old[k] == manifest[k] for k in ("batch_size", "format", "designs"))
+    if out.is_dir() and any(out.iterdir()) and not same and not overwrite:
+        what = (f"holds another sweep (definition {old['definition_sha256'][:12]}, "
+                f"batch size {old['batch_size']}, format {old['format']})"
+                if old else "is not empty and holds no sweep")
+        raise RailstabInputError("--out", str(out), f"an empty folder or the folder of this same sweep "
+                                 f"(definition {manifest['definition_sha256'][:12]}); it {what}: "
+                                 "use --overwrite to replace it, or another --out")
+    if overwrite and out.is_dir() and set(out.iterdir()) - set(_our_files(out)):
+        raise RailstabInputError("--out", str(out), "a folder holding only sweep files "
+                                 "(--overwrite removes only those; this one holds others)")
+    return same and not overwrite
+
+
+def check_output(out, manifest: dict, overwrite: bool = False) -> set:
+    """The batches of the sweep of ``manifest`` already done in ``out`` (none with
+    ``overwrite``), after checking that ``out`` can take that sweep; writes nothing."""
+    out = Path(out)
+    return completed_batches(out, manifest["format"]) if _same_sweep(out, manifest, overwrite) else set()
+
+
 def prepare_output(out, manifest: dict, overwrite: bool = False) -> set:
     """Make ``out`` ready for the sweep of ``manifest``; return the batches already done.
 
@@ -73,39 +108,78 @@ def prepare_output(out, manifest: dict, overwrite: bool = False) -> set:
     ``overwrite`` starts afresh: it removes the sweep files found (only those).
     """
     out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise RailstabInputError("--out", str(out), "a folder (it is a file)")
-    old = read_manifest(out) if (out / MANIFEST).exists() else None
-    same = old is not None and old.get("definition_sha256") == manifest["definition_sha256"] and all(
-        old.get(k) == manifest[k] for k in ("batch_size", "format", "designs"))
-    if out.is_dir() and any(out.iterdir()) and (overwrite or not same):
-        if not overwrite:
-            what = (f"holds another sweep (definition {old.get('definition_sha256', '?')[:12]}, "
-                    f"batch size {old.get('batch_size')}, format {old.get('format')})"
-                    if old else "is not empty and holds no sweep")
-            raise RailstabInputError("--out", str(out), f"an empty folder or the folder of this same sweep "
-                                     f"(definition {manifest['definition_sha256'][:12]}); it {what}: "
-                                     "use --overwrite to replace it, or another --out")
+    same = _same_sweep(out, manifest, overwrite)
+    if out.is_dir() and not same:
         for path in _our_files(out):
             path.unlink()
-        if any(out.iterdir()):
-            raise RailstabInputError("--out", str(out), "a folder holding only sweep files "
-                                     "(--overwrite removes only those; this one holds others)")
     out.mkdir(parents=True, exist_ok=True)
     for stale in out.glob(".part-*.tmp"):
         stale.unlink()
-    if overwrite or not same:
+    if not same:
         write_json_atomic(out / MANIFEST, manifest)
     return completed_batches(out, manifest["format"])
 
 
+#: Keys of a manifest and their types (``definition`` is checked by :func:`_check_definition`).
+_MANIFEST_KEYS = {"definition_sha256": str, "designs": int, "batch_size": int, "batches": int, "format": str,
+                  "parameters": list, "analysis": str, "definition": dict}
+#: Largest manifest read [bytes] (a CSV table of designs is not in it: it holds the definition only).
+MANIFEST_LIMIT = 10_000_000
+
+
 def read_manifest(out) -> dict:
+    """The manifest of a sweep folder, checked to be one railstab wrote.
+
+    Raises
+    ------
+    RailstabInputError
+        No readable manifest, or one with missing keys or values of the wrong type.
+    """
     path = Path(out) / MANIFEST
+
+    def damaged(what: str):
+        return RailstabInputError("sweep folder", str(out), f"a folder with a readable {MANIFEST} ({what}); "
+                                  "rerun the sweep with --overwrite")
+
     try:
-        return json.loads(path.read_text())
-    except (OSError, ValueError) as exc:
-        raise RailstabInputError("sweep folder", str(out), f"a folder with a readable {MANIFEST} "
-                                 f"({exc.__class__.__name__})") from None
+        if path.stat().st_size > MANIFEST_LIMIT:
+            raise damaged(f"larger than {MANIFEST_LIMIT:,} bytes")
+        manifest = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError) as exc:
+        raise damaged(exc.__class__.__name__) from None
+    if not isinstance(manifest, dict):
+        raise damaged(f"a {type(manifest).__name__}, not an object")
+    for key, kind in _MANIFEST_KEYS.items():
+        value = manifest.get(key)
+        if not isinstance(value, kind) or isinstance(value, bool):
+            raise damaged(f"{key} is {value!r:.40}, not {kind.__name__}")
+    if manifest["format"] not in FORMATS or manifest["batch_size"] < 1 or manifest["batches"] < 0 \
+            or not all(isinstance(name, str) for name in manifest["parameters"]):
+        raise damaged("format, batch_size, batches or parameters out of range")
+    if not _definition_ok(manifest["definition"]):
+        raise damaged("definition.designs.factors is not a list of design factors")
+    return manifest
+
+
+def _definition_ok(definition: dict) -> bool:
+    """Whether the design factors are what :func:`railstab.analysis.sweep.plot_roles` reads."""
+    factors = (definition.get("designs") or {}).get("factors") if isinstance(definition.get("designs"), dict) \
+        else None
+    if not isinstance(factors, list):
+        return False
+    for factor in factors:
+        if not isinstance(factor, dict) or not isinstance(factor.get("name", ""), str):
+            return False
+        kind = factor.get("kind")
+        if kind == "grid" and not isinstance(factor.get("size"), int):
+            return False
+        if kind == "random" and not (isinstance(factor.get("distributions"), list) and all(
+                isinstance(d, dict) and isinstance(d.get("name"), str) for d in factor["distributions"])):
+            return False
+        if kind == "table" and not (isinstance(factor.get("names"), list)
+                                    and all(isinstance(n, str) for n in factor["names"])):
+            return False
+    return True
 
 
 def table_of(design_index: np.ndarray, columns: dict):
@@ -138,18 +212,34 @@ def write_summary(out, summary: dict) -> None:
     write_json_atomic(Path(out) / SUMMARY, summary)
 
 
-def part_columns(out) -> list:
-    """The column names of a sweep folder's results (from its first part file)."""
+def _damaged_part(path: Path, exc: Exception) -> RailstabInputError:
+    return RailstabInputError("sweep folder", str(path.parent), f"readable part files; {path.name} is damaged "
+                              f"({exc.__class__.__name__}): rerun the sweep with --overwrite")
+
+
+def _part_schema(path: Path, fmt: str):
+    pa = _pyarrow()
+    try:
+        schema = pa.parquet.read_schema(path) if fmt == "parquet" else _read_csv_part(path).schema
+    except (pa.ArrowException, OSError, ValueError) as exc:
+        raise _damaged_part(path, exc) from None
+    if "design" not in schema.names:
+        raise _damaged_part(path, KeyError("design"))
+    return schema
+
+
+def part_columns(out, numeric: bool = False) -> list:
+    """The column names of a sweep folder's results (over all its part files: a batch whose
+    designs all failed may lack outputs the others have); only numeric ones with ``numeric``."""
     pa = _pyarrow()
     out = Path(out)
     fmt = read_manifest(out)["format"]
-    done = sorted(completed_batches(out, fmt))
-    if not done:
-        return ["design"]
-    path = out / part_name(done[0], fmt)
-    if fmt == "parquet":
-        return list(pa.parquet.read_schema(path).names)
-    return list(_read_csv_part(path).column_names)
+    names = {"design": True}
+    for batch in sorted(completed_batches(out, fmt)):
+        for column in _part_schema(out / part_name(batch, fmt), fmt):
+            is_number = pa.types.is_integer(column.type) or pa.types.is_floating(column.type)
+            names[column.name] = names.get(column.name, True) and is_number
+    return [name for name, is_number in names.items() if is_number or not numeric]
 
 
 def load_sweep(out, allow_incomplete: bool = False, columns=None):
@@ -176,12 +266,35 @@ def load_sweep(out, allow_incomplete: bool = False, columns=None):
                                  f"{manifest['batches']} batches are missing (rerun the sweep to finish it)")
     if columns is not None:
         columns = ["design", *[c for c in dict.fromkeys(columns) if c != "design"]]
-    read = pa.parquet.read_table if fmt == "parquet" else _read_csv_part
-    tables = [read(out / part_name(b, fmt), columns=columns) for b in done]
+    tables = [_read_part(out / part_name(b, fmt), fmt, columns) for b in done]
     if not tables:
         return pd.DataFrame(columns=["design"])
-    frame = pa.concat_tables(tables, promote_options="permissive").to_pandas()
-    return frame.sort_values("design", kind="stable").reset_index(drop=True)
+    try:
+        table = pa.concat_tables(tables, promote_options="permissive")
+    except pa.ArrowException as exc:  # a column of different types in different parts
+        raise RailstabInputError("sweep folder", str(out), f"part files of one sweep ({exc.__class__.__name__}: "
+                                 "their columns differ): rerun the sweep with --overwrite") from None
+    absent = [c for c in columns or () if c not in table.column_names]
+    if absent:
+        raise RailstabInputError("sweep folder", str(out), f"part files with the column {absent[0]} of its "
+                                 "manifest: rerun the sweep with --overwrite")
+    return table.to_pandas().sort_values("design", kind="stable").reset_index(drop=True)
+
+
+def _read_part(path: Path, fmt: str, columns=None):
+    """One part file as a pyarrow Table: ``design`` and those of ``columns`` it has (all without)."""
+    pa = _pyarrow()
+    if columns is not None:
+        present = _part_schema(path, fmt).names
+        columns = [c for c in columns if c in present]
+    try:
+        table = (pa.parquet.read_table(path, columns=columns) if fmt == "parquet"
+                 else _read_csv_part(path, columns=columns))
+    except (pa.ArrowException, OSError, ValueError) as exc:
+        raise _damaged_part(path, exc) from None
+    if "design" not in table.column_names:
+        raise _damaged_part(path, KeyError("design"))
+    return table
 
 
 def _read_csv_part(path, columns=None):

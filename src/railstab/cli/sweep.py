@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 from railstab.analysis.designs import DISTRIBUTIONS, SAMPLING_METHODS
-from railstab.analysis.sweep_evaluators import available_analyses
+from railstab.analysis.sweep_evaluators import available_analyses, get_evaluator
 from railstab.cli.common import add_config_arguments, config_from_args, parse_positive, print_json
 from railstab.errors import RailstabInputError
 
@@ -38,10 +38,16 @@ def register(subparsers) -> None:
     sweep.add_argument("--format", choices=("parquet", "csv"), default="parquet", help="part file format")
     sweep.add_argument("--scheduler", metavar="serial|local|tcp://HOST:PORT",
                        help="serial (this process), local (Dask cluster on this machine) or the address of "
-                       "a running Dask scheduler (default: serial for critical-speed, local otherwise)")
+                       "a running Dask scheduler, tcp:// or tls:// (default: serial for critical-speed, local "
+                       "otherwise). A scheduler runs pickled code both ways: connect only to one you control")
     sweep.add_argument("--workers", type=int, help="worker processes of a local cluster (default: one per core)")
     sweep.add_argument("--batch-size", type=int, help="designs per batch / part file (default: by cost)")
-    sweep.add_argument("--connect-timeout", default="10", help="seconds to wait for a scheduler (default 10)")
+    sweep.add_argument("--connect-timeout", default="10",
+                       help="seconds the connection to a scheduler may take, handshake included (default 10)")
+    tls = sweep.add_argument_group("TLS of a tls:// scheduler (default: Dask's distributed.comm.tls.* config)")
+    tls.add_argument("--tls-ca-file", metavar="PEM", help="certificate authority of the scheduler's certificate")
+    tls.add_argument("--tls-cert", metavar="PEM", help="this client's certificate")
+    tls.add_argument("--tls-key", metavar="PEM", help="this client's private key")
     sweep.add_argument("--overwrite", action="store_true", help="replace the sweep found in --out")
     sweep.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     sweep.add_argument("--plots", metavar="DIR", help="write figures (stability map / histogram / sensitivities)")
@@ -62,10 +68,26 @@ def _count(value, option: str):
     return value
 
 
+def _security(args):
+    """TLS credentials of a remote scheduler (None: serial, local, or Dask's configuration)."""
+    if args.scheduler in (None, "serial", "local"):
+        if args.tls_ca_file or args.tls_cert or args.tls_key:
+            raise RailstabInputError("--tls-ca-file", args.tls_ca_file or args.tls_cert or args.tls_key,
+                                     "TLS files with --scheduler tls://HOST:PORT only")
+        return None
+    from railstab.analysis.sweep_dask import scheduler_security
+
+    return scheduler_security(args.scheduler, args.tls_ca_file, args.tls_cert, args.tls_key)
+
+
 def run_sweep_command(args) -> int:
     from railstab.analysis.sweep import run_sweep
+    from railstab.report.sweep_plots import check_plot_folder
 
     config = config_from_args(args)
+    get_evaluator(args.analysis).check_output(args.value)
+    if args.plots is not None:
+        check_plot_folder(args.plots)
     progress = {"done": 0, "total": 0}
 
     def callback(batch, done, total):
@@ -78,14 +100,14 @@ def run_sweep_command(args) -> int:
             scheduler=args.scheduler, workers=_count(args.workers, "--workers"),
             batch_size=_count(args.batch_size, "--batch-size"), overwrite=args.overwrite,
             progress=not args.no_progress, connect_timeout=parse_positive(args.connect_timeout, "--connect-timeout"),
-            callback=callback, load=False)
+            security=_security(args), callback=callback, load=False)
     except KeyboardInterrupt:
         if progress["total"]:
             print(f"railstab sweep: {progress['done']} of {progress['total']} batches are saved in {args.out}; "
                   "rerun the same command to resume", flush=True)
         raise
     summary = _summary(result, args.value, args.plots is not None)
-    if args.plots:
+    if args.plots and summary["value"] is not None:
         summary["figures"] = _plots(result.frame, result.plan.designs.definition(), args.plots, summary["value"])
     if args.json:
         print_json(summary)
@@ -95,27 +117,35 @@ def run_sweep_command(args) -> int:
 
 
 def _load(out, parameters, value, with_parameters: bool):
-    """(outputs, value column, DataFrame of what the summary and the figures need)."""
+    """(outputs, value column, DataFrame of what the summary and the figures need).
+
+    The value is a numeric output (the first one by default); None when the sweep has none
+    (every design failed, and the analysis did not declare its outputs).
+    """
     from railstab.analysis.sweep_store import load_sweep, part_columns
 
     outputs = [c for c in part_columns(out) if c != "design" and c not in parameters]
+    numeric = [c for c in part_columns(out, numeric=True) if c in outputs]
     if value is None:
-        value = next((c for c in outputs if c != "status"), outputs[0])
-    if value not in outputs:
-        raise RailstabInputError("--value", value, f"an output column: {', '.join(outputs)}")
-    frame = load_sweep(out, columns=[*(parameters if with_parameters else []), value])
+        value = next(iter(numeric), None)
+    elif value not in numeric:
+        raise RailstabInputError("--value", value, f"a numeric output column: {', '.join(numeric) or 'none'}")
+    status = ["status"] if "status" in outputs else []
+    frame = load_sweep(out, columns=[*(parameters if with_parameters else []), *([value] if value else []), *status])
     return outputs, value, frame
 
 
 def _summary(result, value, with_parameters: bool) -> dict:
-    from railstab.analysis.sweep_sensitivity import output_summary
+    from railstab.analysis.sweep_sensitivity import output_summary, status_counts
 
     stats = result.stats
     outputs, value, result.frame = _load(result.out, result.plan.designs.names, value, with_parameters)
     frame = result.frame
+    values = frame[value] if value is not None else [math.nan] * len(frame)
     return {"out": str(result.out), "analysis": result.plan.evaluator.name,
             "definition_sha256": result.plan.definition_sha256(), "parameters": result.plan.designs.names,
-            "outputs": outputs, "value": value, "stats": stats.to_dict(), "summary": output_summary(frame[value])}
+            "outputs": outputs, "value": value, "stats": stats.to_dict(), "summary": output_summary(values),
+            "statuses": status_counts(frame["status"]) if "status" in frame else {}}
 
 
 def _print_summary(summary: dict) -> None:
@@ -130,7 +160,11 @@ def _print_summary(summary: dict) -> None:
         print(f"  {summary['value']}: mean {values['mean']:.6g}, min {values['min']:.6g}, "
               f"p5 {values['p5']:.6g}, p50 {values['p50']:.6g}, p95 {values['p95']:.6g}, max {values['max']:.6g}")
     if values["without_value"]:
-        print(f"  {values['without_value']} of {values['count']} designs have no {summary['value']} (NaN)")
+        print(f"  {values['without_value']} of {values['count']} designs have no "
+              f"{summary['value'] or 'numeric output'} (NaN)")
+    for status, count in summary["statuses"].items():
+        if status != "completed":
+            print(f"  {count} design(s): {status}")
     for path in summary.get("figures", []):
         print(f"  figure   {path}")
 
@@ -146,9 +180,14 @@ def _plots(frame, designs_definition, out_dir, value) -> list:
 def run_sweep_plot(args) -> int:
     from railstab.analysis.sweep_store import read_manifest
 
+    from railstab.report.sweep_plots import check_plot_folder
+
     manifest = read_manifest(args.results)
+    out_dir = check_plot_folder(args.out or f"{str(args.results).rstrip('/')}_plots", "--out")
     _, value, frame = _load(args.results, manifest["parameters"], args.value, with_parameters=True)
-    out_dir = args.out or f"{str(args.results).rstrip('/')}_plots"
+    if value is None:
+        raise RailstabInputError("RESULTS", args.results, "a sweep with a numeric output to plot (no design "
+                                 "has one; see the status column)")
     for path in _plots(frame, manifest["definition"]["designs"], out_dir, value):
         print(path)
     return 0

@@ -131,6 +131,18 @@ def sensitivity_figure(frame, inputs, value: str = "critical_speed_m_s", max_poi
     return fig
 
 
+def check_plot_folder(out_dir, option: str = "--plots") -> Path:
+    """``out_dir`` as a Path if the figures can go there: a writable folder, or a path where one can
+    be made (checked before a sweep, so that a bad ``--plots`` does not fail after it)."""
+    path = Path(out_dir)
+    existing = next((p for p in (path, *path.parents) if p.exists()), Path("."))
+    if not existing.is_dir():
+        raise RailstabInputError(option, str(out_dir), f"a folder for the figures ({existing} is a file)")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise RailstabInputError(option, str(out_dir), f"a folder for the figures ({existing} is not writable)")
+    return path
+
+
 def write_sweep_plots(frame, grid_axes, random_inputs, out_dir, value: str = "critical_speed_m_s",
                       formats=("png",)) -> list:
     """The figures that suit a sweep; returns the files written.
@@ -151,7 +163,7 @@ def write_sweep_plots(frame, grid_axes, random_inputs, out_dir, value: str = "cr
     if value not in frame.columns:
         raise RailstabInputError("--value", value, f"an output column of the sweep: "
                                  f"{', '.join(c for c in frame.columns if c != 'design')}")
-    out_dir = Path(out_dir)
+    out_dir = check_plot_folder(out_dir)
     files = []
     axes = list(grid_axes)
     if len(axes) >= 2:
