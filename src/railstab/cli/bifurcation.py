@@ -6,7 +6,7 @@ import dataclasses
 import sys
 
 from railstab.analysis.nonlinear_critical_speed import bifurcation_diagram, bifurcation_inputs
-from railstab.cli.common import add_config_arguments, config_from_args, print_json
+from railstab.cli.common import add_config_arguments, config_from_args, print_json, shown_folder
 from railstab.creep import LAWS
 from railstab.errors import RailstabInputError
 
@@ -77,5 +77,5 @@ def run_bifurcation(args) -> int:
         print(f"ramp-down: {result.ramp.describe()} (step {settings.speed_step:g} m/s)")
     written = ["results.json", "bifurcation_branch.csv"] + (["ramp_down.csv"] if result.ramp is not None else []) + (
         ["bifurcation_ramp_branch.csv"] if result.ramp_branch is not None else []) + ["bifurcation.png", "report.html"]
-    print(f"wrote {args.out}/ ({', '.join(written)})")
+    print(f"wrote {shown_folder(args.out)} ({', '.join(written)})")
     return 0

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+from pathlib import Path
 
 from railstab.errors import RailstabInputError
 from railstab.io import dumps_json
@@ -26,6 +28,11 @@ def add_config_arguments(parser: argparse.ArgumentParser) -> None:
 def config_from_args(args: argparse.Namespace) -> Config:
     """Load CONFIG and apply the ``--set`` overrides."""
     return load_config(args.config).with_overrides(args.overrides)
+
+
+def shown_folder(path) -> str:
+    """A folder as printed, with one trailing slash whether given as ``out`` or ``out/``."""
+    return os.path.join(os.fspath(Path(path)), "")
 
 
 def print_json(data) -> None:

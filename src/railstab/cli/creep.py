@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from railstab.cli.common import parse_positive
+from railstab.cli.common import parse_positive, shown_folder
 from railstab.creep import LAWS, creep_curves, creep_law, hertz_contact, law_name
 from railstab.creep.curves import DIRECTIONS
 from railstab.errors import RailstabInputError
@@ -99,5 +99,5 @@ def run_creep_curve(args) -> int:
         write_text_atomic(stage / "curves.csv", curves.to_csv_text())
         write_bytes_atomic(stage / "curves.png", creep_curves_png(curves))
         write_json_atomic(stage / "summary.json", summary)
-    print(f"wrote {args.out}/curves.csv, curves.png, summary.json ({len(laws)} laws, {args.direction})")
+    print(f"wrote {shown_folder(args.out)}curves.csv, curves.png, summary.json ({len(laws)} laws, {args.direction})")
     return 0

@@ -7,8 +7,8 @@ import importlib
 import math
 import sys
 
-from railstab.analysis.linear_study import run_linear_study
-from railstab.cli.common import add_config_arguments, config_from_args, parse_positive, print_json
+from railstab.analysis.linear_study import response_classification, run_linear_study
+from railstab.cli.common import add_config_arguments, config_from_args, parse_positive, print_json, shown_folder
 from railstab.io import staged_output_dir, write_csv_atomic, write_json_atomic
 from railstab.linear import METHODS, MODELS, critical_speed, eigen_analysis, linear_response
 from railstab.linear.response import RESPONSE_METHODS
@@ -188,6 +188,7 @@ def run_simulate_linear(args) -> int:
     response = linear_response(config.wheelset, speed, x0=[y0, 0, 0, 0], duration=duration, step=step,
                                method=args.method)
     eig = eigen_analysis(config.wheelset, speed)
+    classification = response_classification(eig, duration)
     from railstab.report.linear_outputs import response_stem
     from railstab.report.linear_plots import response_figure
     from railstab.report.plotting import save_figure
@@ -195,12 +196,12 @@ def run_simulate_linear(args) -> int:
     stem = response_stem(speed)
     with staged_output_dir(args.out) as stage:
         write_csv_atomic(stage / f"{stem}.csv", response.columns())
-        save_figure(response_figure(response, eig.classification), stage / f"{stem}.png")
+        save_figure(response_figure(response, classification), stage / f"{stem}.png")
         write_json_atomic(stage / f"{stem}.json", {
-            "speed_m_s": speed, "method": args.method, "classification": eig.classification,
+            "speed_m_s": speed, "method": args.method, "classification": classification,
             "max_real_part_1_s": eig.max_real_part, "y0_m": y0, "duration_s": duration,
             "final_lateral_m": float(response.lateral[-1]),
         })
-    print(f"V = {speed:g} m/s ({eig.classification}): y({duration:g} s) = {response.lateral[-1] * 1e3:+.4f} mm; "
-          f"wrote {args.out}/{stem}.csv, .png, .json")
+    print(f"V = {speed:g} m/s ({classification}): y({duration:g} s) = {response.lateral[-1] * 1e3:+.4f} mm; "
+          f"wrote {shown_folder(args.out)}{stem}.csv, .png, .json")
     return 0

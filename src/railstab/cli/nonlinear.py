@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from railstab.cli.common import config_from_args, parse_positive
+from railstab.cli.common import config_from_args, parse_positive, shown_folder
 from railstab.analysis.calibration import CALIBRATION_PARAMETERS
 from railstab.dynamics.params import (
     CREEP_COEFFICIENTS,
@@ -128,12 +128,14 @@ def _simulate(config, params, args):
 
 
 def _report(result, quiet: bool) -> None:
+    from railstab.dynamics.studies import track_text
+
     if quiet:
         return
     m = result.metrics()
-    print(f"{result.nonlinear.model}: {result.status.value} at t = {result.end_time:.4f} s "
-          f"({result.steps} steps, {result.wall_time:.2f} s wall); growth {m.growth_rate:+.4g} 1/s, "
-          f"period {m.period:.4g} s, max |y| {m.max_abs * 1e3:.3f} mm")
+    print(f"{result.nonlinear.model} ({track_text(result)}, V = {result.nonlinear.speed:g} m/s): "
+          f"{result.status.value} at t = {result.end_time:.4f} s ({result.steps} steps, {result.wall_time:.2f} s "
+          f"wall); {m.growth_text()}, max |y| {m.max_abs * 1e3:.3f} mm")
     for event, when in result.events.items():
         print(f"  first {event} at t = {when:.4f} s")
 
@@ -158,14 +160,16 @@ def run_simulate_nonlinear(args) -> int:
                 write_csv_atomic(Path(stage) / f"{params.model}_convergence.csv", _table_columns(study.table))
                 _print_convergence(study, args.quiet)
                 plotted[-1] = study.results[-1]  # the finest time step
-        linear = carter_reference(carter_reference_wheelset(runs[0][1].wheelset, results[0]), results[0].nonlinear)
-        write_ws_outputs(results, linear, stage, parquet=not args.no_parquet, plotted=plotted)
+        reference = carter_reference_wheelset(runs[0][1].wheelset, results[0])
+        linear = carter_reference(reference, results[0].nonlinear)
+        write_ws_outputs(results, linear, stage, parquet=not args.no_parquet, plotted=plotted,
+                         linear_wheelset=reference)
         if args.critical_speed is not None:
             _critical_speed(runs[0][1].wheelset, runs[0][2], args, stage)
     if not args.quiet:
         kinds = "CSV" if args.no_parquet else "CSV/Parquet"
         extra = ", critical_speed.json/png" if args.critical_speed is not None else ""
-        print(f"wrote {args.out}/ (time series {kinds}, summaries, lateral_responses.csv, lateral_response.png"
+        print(f"wrote {shown_folder(args.out)} (time series {kinds}, summaries, lateral_responses.csv, lateral_response.png"
               f"{extra})")
     if any(r.status is RunStatus.INTERRUPTED for r in results):
         return EXIT_INTERRUPTED
@@ -277,7 +281,7 @@ def run_calibrate(args) -> int:
     print(f"calibrated {args.parameter} = {result.penalty:.4g}{paper}; "
           f"RMS misfit {result.misfit * 1e3:.4f} mm over t in [{result.window[0]:g}, {result.window[1]:g}] s "
           f"(target RMS {result.target_rms * 1e3:.4f} mm)" + ("; AT A BOUND" if result.at_bound else ""))
-    print(f"wrote {args.out}/ (calibration.json, misfit_curve.csv/png, calibrated_response.png)")
+    print(f"wrote {shown_folder(args.out)} (calibration.json, misfit_curve.csv/png, calibrated_response.png)")
     return 0
 
 

@@ -20,12 +20,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+#: Full cycles (between upward zero crossings) needed for a growth rate and a period.
+MIN_CYCLES = 2
+
 
 @dataclass(frozen=True)
 class ResponseMetrics:
     """Growth rate sigma [1/s], period [s] and amplitudes [m] of y(t).
 
-    ``growth_rate`` and ``period`` are NaN with fewer than two full cycles.
+    ``growth_rate`` and ``period`` are NaN with fewer than :data:`MIN_CYCLES` full cycles.
     """
 
     growth_rate: float
@@ -37,6 +40,14 @@ class ResponseMetrics:
 
     def to_dict(self) -> dict:
         return dict(self.__dict__)
+
+    def growth_text(self) -> str:
+        """"growth +0.001 1/s, period 0.7055 s", or why there are none (a response too short)."""
+        if math.isfinite(self.growth_rate):
+            return f"growth {self.growth_rate:+.4g} 1/s, period {self.period:.4g} s"
+        # The first cycle starts at the first upward zero crossing, about half a period in.
+        return (f"growth and period too short to measure: need >= {MIN_CYCLES} full cycles (about "
+                f"{MIN_CYCLES + 1} periods of simulated time); {self.cycles} measured in {self.end_time:g} s")
 
 
 def upward_crossings(time: np.ndarray, signal: np.ndarray, hysteresis: float = 0.2) -> np.ndarray:
@@ -85,7 +96,7 @@ def response_metrics(time: np.ndarray, signal: np.ndarray, skip: float = 0.0,
         cycle = (time >= t0) & (time <= t1)
         amplitudes.append(np.max(np.abs(signal[cycle])))
         mids.append(0.5 * (t0 + t1))
-    if len(amplitudes) >= 2:
+    if len(amplitudes) >= MIN_CYCLES:
         period = float(np.mean(np.diff(crossings)))
         sigma = float(np.polyfit(mids, np.log(amplitudes), 1)[0])
     last = time >= time[-1] - (period if math.isfinite(period) else 0.0)

@@ -22,7 +22,7 @@ def _save(fig, path) -> None:
     write_bytes_atomic(path, buffer.getvalue())
 
 
-def plot_lateral_responses(path, curves, title: str, linear=None) -> None:
+def plot_lateral_responses(path, curves, title: str, linear=None, linear_label: str = "Carter (linear)") -> None:
     """y(t) of several runs (and Carter's linear response) in one PNG.
 
     Parameters
@@ -33,10 +33,12 @@ def plot_lateral_responses(path, curves, title: str, linear=None) -> None:
     title : str
     linear : (time [s], y [m]) or None
         Carter's linear response of the same wheelset.
+    linear_label : str
+        Its legend entry, saying which wheelset it is (:func:`railstab.dynamics.studies.carter_label`).
     """
-    fig, ax = plt.subplots(figsize=(8, 4.5))
+    fig, ax = plt.subplots(figsize=(8, 4.5), layout="constrained")
     if linear is not None:
-        ax.plot(linear[0], 1e3 * linear[1], color="black", lw=1.2, ls="--", label="Carter (linear)")
+        ax.plot(linear[0], 1e3 * linear[1], color="black", lw=1.2, ls="--", label=linear_label)
     for label, time, lateral, status in curves:
         suffix = "" if status == "completed" else f" [{status}]"
         ax.plot(time, 1e3 * lateral, lw=1.0, label=f"{label}{suffix}")
@@ -44,8 +46,7 @@ def plot_lateral_responses(path, curves, title: str, linear=None) -> None:
     ax.set_ylabel("lateral displacement y [mm]")
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    fig.tight_layout()
+    fig.legend(loc="outside lower center", fontsize=8, frameon=False)  # below the axes: never over y(t)
     _save(fig, path)
 
 

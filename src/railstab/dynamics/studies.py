@@ -86,6 +86,29 @@ def ws_model(name: str, **changes):
     return config.wheelset, params.replace(**changes) if changes else params
 
 
+def carter_label(wheelset) -> str:
+    """Legend entry of Carter's reference response: which wheelset it is (suspension, conicity).
+
+    The WS models have no suspension: their Carter wheelset is the unrestrained one (k = 0),
+    unstable at every speed, which is why it grows at 15 m/s.
+    """
+    if wheelset.lateral_stiffness == 0 and wheelset.yaw_stiffness == 0:
+        suspension = "unrestrained: k_y = k_psi = 0"
+    else:
+        suspension = f"k_y = {wheelset.lateral_stiffness:.3g} N/m, k_psi = {wheelset.yaw_stiffness:.3g} N m/rad"
+    return f"Carter (linear, {suspension}, lambda = {wheelset.conicity:.4g})"
+
+
+def track_text(result) -> str:
+    """What a run's wheels roll on, for titles: real profiles, or the paper's circular rails."""
+    profiles = result.extra.get("profiles")
+    if not profiles:
+        return "conical wheels on circular rails"
+    inclination = profiles["rail_inclination"]
+    cant = f" 1:{1 / inclination:.0f}" if inclination > 0 else ""
+    return f"{profiles['wheel']} wheels on {profiles['rail']}{cant} rails"
+
+
 def carter_reference(wheelset, nonlinear: NonlinearParams, duration: float | None = None):
     """Carter's linear response of the same wheelset, speed and initial offset.
 
@@ -117,11 +140,12 @@ class WSRuns:
 
 
 def write_ws_outputs(results, linear, out_dir, parquet: bool = True, figure: bool = True,
-                     plotted=None) -> list:
+                     plotted=None, linear_wheelset=None) -> list:
     """Write the runs, Carter's response and the Figure 10 analogue into ``out_dir``.
 
     ``plotted`` (default ``results``) are the runs drawn in the figure, e.g. the
-    finest time step of a convergence study.
+    finest time step of a convergence study; ``linear_wheelset`` (default: the first
+    run's) is the wheelset of Carter's response ``linear``, named in the legend.
     """
     from pathlib import Path
 
@@ -142,8 +166,8 @@ def write_ws_outputs(results, linear, out_dir, parquet: bool = True, figure: boo
             [(f"{r.nonlinear.model} (eps_T = {r.nonlinear.tangential_penalty:.3g} N/m, "
               f"dt = {r.nonlinear.time_step:.2g} s)", r.time, r.lateral, r.status.value)
              for r in (plotted or results)],
-            f"Nonlinear wheelset on circular rails vs Carter, V = {first.speed:g} m/s",
-            linear=(linear.time, linear.lateral))
+            f"Nonlinear wheelset ({track_text(results[0])}) vs Carter, V = {first.speed:g} m/s",
+            linear=(linear.time, linear.lateral), linear_label=carter_label(linear_wheelset or results[0].wheelset))
     return files
 
 

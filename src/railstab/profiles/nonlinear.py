@@ -38,7 +38,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from dataclasses import dataclass
+from pathlib import PurePath
 
 import numpy as np
 
@@ -321,24 +323,35 @@ def simulate_profiled(config, nonlinear, progress: bool = False):
     -------
     railstab.dynamics.simulation.NonlinearResult
         Settled at the initial offset and yaw with the rigid roll as start (:func:`settle`);
-        ``extra["profiles"]`` lists the pairs (profile pieces) used.
+        ``extra["profiles"]`` names the profiles and lists the pairs (profile pieces) used.
+        Without a ``model`` in the config's ``[nonlinear]`` table the run is labelled by its
+        profiles (:func:`profiled_model_name`), not by the WS preset the defaults come from.
     """
     from railstab.dynamics.simulation import run_from
     from railstab.profiles.settings import track_from_config
 
     track = track_from_config(config)
+    if "model" not in config.extra.get("nonlinear", {}):
+        nonlinear = nonlinear.replace(model=profiled_model_name(track))
     table = ContactTable.build(track, lateral_max=12 * MM, step=0.05 * MM)
     system = profiled_model(config.wheelset, nonlinear, track, table=table)
     equilibrium = settle(system, table, nonlinear.initial_lateral_offset, nonlinear.initial_yaw)
     result = run_from(system, equilibrium, progress=progress)
     pieces = [p for side in SIDES for p in profile_pieces(track, table, side)]
     result.extra["profiles"] = {
+        "wheel": track.wheel.name, "rail": track.rail.name,
         "rail_inclination": track.rail_inclination,
         "equivalent_conicity": reference_conicity(table, nonlinear.initial_lateral_offset),
         "pairs": [{"name": p.name, "role": p.role, "profile_range_m": list(p.lateral_range)} for p in pieces],
         "cuts_m": [float(c) for c in split_points(table, "left")],
     }
     return result
+
+
+def profiled_model_name(track: WheelsetTrack) -> str:
+    """Label (and file stem) of a run on real profiles: ``S1002_60E1`` (CSV profiles by their stem)."""
+    names = (PurePath(profile.name).stem for profile in (track.wheel, track.rail))
+    return "_".join(re.sub(r"[^A-Za-z0-9-]+", "-", name).strip("-") or "profile" for name in names)
 
 
 #: Amplitude of the reference conicity when the run starts centred [m].

@@ -32,9 +32,33 @@ def read_csv_columns(path: Path) -> dict[str, np.ndarray]:
     return {name: data[:, k] for k, name in enumerate(names)}
 
 
+#: Units drawn in a smaller one, as the figures railstab draws itself do (displacements in mm).
+DISPLAY_UNITS = {"m": ("mm", 1e3)}
+
+
 def _axis_label(column: str) -> str:
     label, unit = split_unit(column)
+    unit = DISPLAY_UNITS.get(unit, (unit,))[0]
     return f"{label} [{unit}]" if unit else label
+
+
+def _common_label(columns: list[str]) -> str:
+    """The y-axis label of several columns: the words their labels share at the end, and the unit
+    if they share it (``left_tread_normal_force_n``, ``right_tread_normal_force_n`` -> tread
+    normal force [N])."""
+    labels = [split_unit(c)[0].split() for c in columns]
+    shared = []
+    for words in zip(*(reversed(label) for label in labels)):
+        if len(set(words)) > 1:
+            break
+        shared.insert(0, words[0])
+    units = {DISPLAY_UNITS.get(split_unit(c)[1], (split_unit(c)[1],))[0] for c in columns}
+    unit = f" [{units.pop()}]" if len(units) == 1 and "" not in units else ""
+    return (" ".join(shared) + unit).strip()
+
+
+def _display(column: str, values: np.ndarray) -> np.ndarray:
+    return values * DISPLAY_UNITS.get(split_unit(column)[1], ("", 1.0))[1]
 
 
 def figure_png(fig) -> bytes:
@@ -67,15 +91,15 @@ def csv_figure(path: Path, x: str, y: list[str], title: str = "", style: str = "
             raise RailstabInputError(f"{path.name} column", name, f"one of {', '.join(columns)}")
     fig, ax = new_figure(7.0, 3.6)
     for name in y:
+        values = _display(name, columns[name])
         if style == "points":
-            ax.plot(columns[x], columns[name], ".", ms=3, label=_axis_label(name))
+            ax.plot(_display(x, columns[x]), values, ".", ms=3, label=_axis_label(name))
         else:
-            ax.plot(columns[x], columns[name], lw=1.0, label=_axis_label(name))
+            ax.plot(_display(x, columns[x]), values, lw=1.0, label=_axis_label(name))
     ax.set_xlabel(_axis_label(x))
-    units = {split_unit(name)[1] for name in y}
-    ax.set_ylabel(_axis_label(y[0]) if len(y) == 1 else (f"[{units.pop()}]" if len(units) == 1 else ""))
-    if len(y) > 1:
-        ax.legend(loc="best", fontsize="small")
+    ax.set_ylabel(_axis_label(y[0]) if len(y) == 1 else _common_label(y))
+    if len(y) > 1:  # below the axes: a legend inside would cover the data
+        fig.legend(loc="outside lower center", ncol=min(len(y), 3), fontsize="small", frameon=False)
     ax.set_title(title)
     ax.grid(alpha=0.3)
     return figure_png(fig)

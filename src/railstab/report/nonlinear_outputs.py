@@ -42,7 +42,8 @@ def write_nonlinear_section(runs, folder: Path, figures: bool = True) -> tuple[d
     entries = []
     for model, result in runs.results.items():
         csv = f"{model}_timeseries.csv"
-        response = {"csv": csv, "x": "time_s", "y": ["lateral_m"],
+        title = f"{model}, V = {result.nonlinear.speed:g} m/s"
+        response = {"csv": csv, "x": "time_s", "y": ["lateral_m"], "title": f"{title}: lateral displacement",
                     "caption": f"{model}: lateral displacement y(t) of the nonlinear wheelset."}
         if figures and not entries:
             response = {**response, "file": "lateral_response.png",
@@ -56,7 +57,7 @@ def write_nonlinear_section(runs, folder: Path, figures: bool = True) -> tuple[d
             "summary": {"time_step_s": result.nonlinear.time_step, "steps": result.steps,
                         **_metrics_with_units(result.metrics().to_dict())},
             "response": response,
-            "contact_forces": {"csv": csv, "x": "time_s",
+            "contact_forces": {"csv": csv, "x": "time_s", "title": f"{title}: normal contact forces",
                                "y": ["left_tread_normal_force_N", "right_tread_normal_force_N"],
                                "caption": f"{model}: normal contact forces of the treads."},
         })
