@@ -3,7 +3,10 @@ the speed, and "too short to measure" instead of NaN."""
 
 from __future__ import annotations
 
+import io
 import json
+import sys
+import warnings
 from types import SimpleNamespace
 
 import numpy as np
@@ -79,3 +82,24 @@ def test_axis_labels_of_drawn_figures():
 
 def test_shown_folder_has_one_slash():
     assert shown_folder("results/") == shown_folder("results") == "results/"
+
+
+class _Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_the_progress_bar_ends_at_its_total(monkeypatch):
+    # 1 s at 3e-4 s is 3334 steps, 1.0002 s: a bar counting seconds passed its total of 1 s.
+    from tqdm import TqdmWarning
+
+    from railstab.dynamics.simulation import simulate
+
+    terminal = _Terminal()
+    monkeypatch.setattr(sys, "stderr", terminal)
+    wheelset, params = ws_model("WS02", duration=1.0, time_step=3e-4, output_step=3e-3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", TqdmWarning)
+        simulate(wheelset, params, progress=True)
+    last = terminal.getvalue().rstrip().split("\r")[-1]
+    assert "100%" in last and "1.00/1.00 s" in last and "-" not in last.split("[")[-1]

@@ -568,7 +568,7 @@ def run_from(system: WheelsetOnRails, equilibrium: StaticEquilibrium, progress: 
     event_times = np.full(E.N_EVENTS, -1.0)
     mask = E.stop_mask(nl.stop_on)
     chunk = max(stride, int(round(CHUNK_DURATION / nl.time_step)) // stride * stride)
-    bar = _progress_bar(nl.duration, progress)
+    bar = _progress_bar(n_total, nl.time_step, progress)
     status_out = RunStatus.COMPLETED
     start = _time.perf_counter()
     try:
@@ -581,7 +581,7 @@ def run_from(system: WheelsetOnRails, equilibrium: StaticEquilibrium, progress: 
             done += steps
             n_rows += written
             if bar is not None:
-                bar.update(steps * nl.time_step)
+                bar.update(steps)
             if code != 0:
                 status_out = E.EVENT_STATUS[code]
                 break
@@ -597,7 +597,9 @@ def run_from(system: WheelsetOnRails, equilibrium: StaticEquilibrium, progress: 
     )
 
 
-def _progress_bar(duration: float, enabled: bool):
+def _progress_bar(steps: int, time_step: float, enabled: bool):
+    """A tqdm bar on a terminal's stderr: it counts time steps (exactly, so it never passes its end:
+    the last step may end after ``duration``) and shows them as simulated seconds."""
     if not enabled or not sys.stderr.isatty():
         return None
     import shutil
@@ -605,7 +607,7 @@ def _progress_bar(duration: float, enabled: bool):
     from tqdm import tqdm
 
     columns = shutil.get_terminal_size((80, 20)).columns or 80
-    return tqdm(total=duration, unit="s", unit_scale=False, file=sys.stderr, desc="simulated",
+    return tqdm(total=steps, unit="s", unit_scale=time_step, file=sys.stderr, desc="simulated",
                 ncols=max(40, min(columns, 100)),
                 bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.2f}/{total:.2f} s "
                            "[{elapsed}<{remaining}]")
