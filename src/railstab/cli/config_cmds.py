@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import shutil
 import sys
+import textwrap
 
 from railstab.cli.common import add_config_arguments, config_from_args
 from railstab.params import list_presets, preset_summary
@@ -23,8 +25,10 @@ def register(subparsers) -> None:
 
 
 def run_presets(args) -> int:
+    width = max(60, shutil.get_terminal_size((100, 20)).columns)
     for name in list_presets():
-        print(f"{name:24s} {preset_summary(name)}")
+        print(textwrap.fill(preset_summary(name), width=width, initial_indent=f"{name:24s} ",
+                            subsequent_indent=" " * 25, break_on_hyphens=False))
     return 0
 
 

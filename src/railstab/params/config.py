@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import os
+import re
 import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
@@ -120,11 +121,15 @@ def preset_text(name: str) -> str:
 
 
 def preset_summary(name: str) -> str:
-    """The first comment line of a preset file (what it is)."""
+    """The first sentence of a preset file's opening comment (what it is), however many lines it spans."""
+    words = []
     for line in preset_text(name).splitlines():
-        if line.startswith("#"):
-            return line.lstrip("# ").strip()
-    return ""
+        if not line.startswith("#"):
+            break
+        words.append(line.lstrip("# ").strip())
+    text = " ".join(word for word in words if word)
+    end = re.search(r"[.!?](\s|$)", text)
+    return text[:end.start() + 1] if end else text
 
 
 def config_from_dict(data: dict, source: str) -> Config:
