@@ -200,3 +200,15 @@ def test_tls_options(tmp_path, capsys, monkeypatch, args, words):
                  "--connect-timeout", "1", "--out", str(out), "--no-progress"]) == EXIT_INPUT_ERROR
     _one_line(capsys, words)
     assert not out.exists()
+
+
+def test_the_rate_is_stated_apart_from_the_set_up(tmp_path, capsys):
+    out = tmp_path / "rate"
+    assert main(["sweep", *GRID, "--out", str(out), "--no-progress", "--json"]) == 0
+    stats = json.loads(capsys.readouterr().out)["stats"]
+    assert 0 < stats["setup_seconds"] < stats["wall_seconds"]
+    running = stats["wall_seconds"] - stats["setup_seconds"]
+    assert stats["designs_per_second"] == pytest.approx(stats["designs"] / running)
+    assert main(["sweep", *GRID, "--out", str(out), "--no-progress"]) == 0  # resumed: nothing computed
+    printed = capsys.readouterr().out
+    assert "s set-up (imports, output folder; once per run)" in printed and "designs/s" not in printed

@@ -150,13 +150,21 @@ def _check_designs(evaluator: Evaluator, config_dict: dict, designs: DesignSpace
 
 @dataclass
 class SweepStats:
-    """How a sweep ran."""
+    """How a sweep ran.
+
+    ``wall_seconds`` is the whole sweep; ``setup_seconds`` the part of it that does not
+    grow with the number of designs: the one-off start-up of this process (the analysis'
+    and pyarrow's imports, ~0.5 s the first time), preparing ``out`` and, on Dask,
+    starting or reaching the cluster.  ``designs_per_second`` is the rate without it, which a larger sweep
+    approaches.
+    """
 
     designs: int = 0
     batches: int = 0
     batches_computed: int = 0
     batches_resumed: int = 0
     wall_seconds: float = 0.0
+    setup_seconds: float = 0.0
     run_seconds: float = 0.0
     compute_seconds: float = 0.0
     workers: int = 1
@@ -164,7 +172,10 @@ class SweepStats:
 
     @property
     def designs_per_second(self) -> float:
-        return self.designs / self.wall_seconds if self.wall_seconds > 0 else math.nan
+        """Designs computed (not resumed) per second of the sweep after its set-up."""
+        seconds = self.wall_seconds - self.setup_seconds
+        computed = self.designs * self.batches_computed / self.batches if self.batches else 0
+        return computed / seconds if seconds > 0 and computed else math.nan
 
     @property
     def overhead_fraction(self) -> float:
@@ -275,11 +286,14 @@ def run_sweep(config=None, params=(), *, designs_csv=None, samples=None, samplin
     stats = SweepStats(designs=plan.designs.size, batches=plan.batches, batches_resumed=len(done),
                        scheduler=scheduler)
     began = time.perf_counter()
+    if todo:
+        _warm_up(plan)
     # Connect first: a scheduler that cannot be reached leaves --out as it was.
     with _executor(plan, scheduler if todo else "serial", workers, connect_timeout, security, stats) as execute:
         if out is not None:
             prepare_output(out, manifest, overwrite)
         collector = _Collector(plan, stats, out, format, _progress_bar(plan, done, progress), callback)
+        stats.setup_seconds = time.perf_counter() - began
         try:
             if todo:
                 execute(_tasks(plan, todo, collector.inflight), collector.on_result)
@@ -293,6 +307,15 @@ def run_sweep(config=None, params=(), *, designs_csv=None, samples=None, samplin
     else:
         result.frame = _frame(collector.memory)
     return result
+
+
+def _warm_up(plan: SweepPlan) -> None:
+    """Do once, in this process, what the first batch would do for the first time: import a
+    vectorised analysis' kernels (one design) and pyarrow's conversions, so that this one-off
+    cost is counted as set-up, not as the rate of the sweep."""
+    first = plan.designs.rows(0, 1)
+    outputs = plan.evaluator.batch(plan.config.to_dict(), first) if plan.evaluator.vectorised else {}
+    table_of(np.arange(1), {**first, **outputs})
 
 
 def _check_scheduler(scheduler: str) -> str:

@@ -155,7 +155,10 @@ def _print_summary(summary: dict) -> None:
     print(f"  batches  {stats['batches_computed']} computed, {stats['batches_resumed']} resumed, "
           f"of {stats['batches']} ({stats['scheduler']}, {stats['workers']} worker(s))")
     rate = stats["designs_per_second"]
-    print(f"  time     {stats['wall_seconds']:.3f} s" + (f", {rate:.4g} designs/s" if math.isfinite(rate) else ""))
+    running = stats["wall_seconds"] - stats["setup_seconds"]
+    print(f"  time     {stats['wall_seconds']:.3f} s: {stats['setup_seconds']:.3f} s set-up (imports, output folder"
+          f"{', cluster' if stats['scheduler'] != 'serial' else ''}; once per run), {running:.3f} s for the designs"
+          + (f", {rate:,.0f} designs/s" if math.isfinite(rate) else ""))
     if "mean" in values:
         print(f"  {summary['value']}: mean {values['mean']:.6g}, min {values['min']:.6g}, "
               f"p5 {values['p5']:.6g}, p50 {values['p50']:.6g}, p95 {values['p95']:.6g}, max {values['max']:.6g}")
