@@ -26,6 +26,7 @@ import numpy as np
 
 from railstab.errors import RailstabInputError
 from railstab.io import write_bytes_atomic, write_json_atomic
+from railstab.optional import require_pandas
 
 MANIFEST = "_manifest.json"
 SUMMARY = "_summary.json"
@@ -253,8 +254,7 @@ def load_sweep(out, allow_incomplete: bool = False, columns=None):
     RailstabInputError
         Batches are missing (unless ``allow_incomplete``) or the folder is no sweep.
     """
-    import pandas as pd
-
+    pd = require_pandas()
     pa = _pyarrow()
     out = Path(out)
     manifest = read_manifest(out)

@@ -488,9 +488,9 @@ class NonlinearResult:
 
     def to_pandas(self):
         """The time series as a DataFrame (needs pandas, ``railstab[data]``)."""
-        import pandas as pd
+        from railstab.optional import require_pandas
 
-        return pd.DataFrame(self.rows, columns=list(self.columns))
+        return require_pandas().DataFrame(self.rows, columns=list(self.columns))
 
     def metrics(self, skip: float = 0.0):
         """Growth rate, period and amplitude of y(t) (:func:`response_metrics`)."""

@@ -64,10 +64,11 @@ class LinearResponse:
         return out
 
     def to_pandas(self):
-        """The response as a pandas DataFrame (needs pandas)."""
-        import pandas as pd
+        """The response as a pandas DataFrame (pandas is the optional extra ``railstab[data]``;
+        :meth:`columns` gives the same as a dict of numpy arrays)."""
+        from railstab.optional import require_pandas
 
-        return pd.DataFrame(self.columns())
+        return require_pandas().DataFrame(self.columns())
 
 
 def _system(wheelset, speed: float, model: str):

@@ -118,10 +118,10 @@ class ContactGeometry(WheelDifferences):
         return out
 
     def to_pandas(self):
-        """The columns of :meth:`to_columns` as a pandas DataFrame."""
-        import pandas as pd
+        """The columns of :meth:`to_columns` as a pandas DataFrame (pandas: ``railstab[data]``)."""
+        from railstab.optional import require_pandas
 
-        return pd.DataFrame(self.to_columns())
+        return require_pandas().DataFrame(self.to_columns())
 
 
 def _centred_value(geometry: ContactGeometry, values: np.ndarray) -> float:
