@@ -146,6 +146,9 @@ def read_manifest(out) -> dict:
         if path.stat().st_size > MANIFEST_LIMIT:
             raise damaged(f"larger than {MANIFEST_LIMIT:,} bytes")
         manifest = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise RailstabInputError("sweep folder", str(out), f"a folder written by railstab sweep "
+                                 f"(it has no {MANIFEST})") from None
     except (OSError, ValueError, RecursionError) as exc:
         raise damaged(exc.__class__.__name__) from None
     if not isinstance(manifest, dict):

@@ -182,7 +182,6 @@ def _plots(frame, designs_definition, out_dir, value) -> list:
 
 def run_sweep_plot(args) -> int:
     from railstab.analysis.sweep_store import read_manifest
-
     from railstab.report.sweep_plots import check_plot_folder
 
     manifest = read_manifest(args.results)

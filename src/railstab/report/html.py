@@ -4,8 +4,12 @@
 CSV tables and figures it names) and writes ``report.html`` into it;
 :func:`render_report` returns the HTML text.  ``railstab analyze`` calls it as its
 last step and ``railstab report RESULTS_DIR`` rebuilds it from a saved folder.
-The page needs no network (figures and data files are ``data:`` URIs, a
-Content-Security-Policy forbids requests and scripts) and every number carries
+The folder is untrusted input: only regular files inside it are read, never
+through a link that leads out of it, and ``results.json`` is checked against
+the schema below before anything is shown
+(:mod:`railstab.report.results_schema`).  The page needs no network (figures
+and data files are ``data:`` URIs, a Content-Security-Policy forbids requests
+and scripts) and every number carries
 its place in ``results.json`` (``<span class="num" data-key="linear.critical_speed
 .critical_speed_m_s" data-value="74.2595...">``), so the page can be checked
 against the JSON by a machine.
