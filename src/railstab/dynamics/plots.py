@@ -46,7 +46,9 @@ def plot_lateral_responses(path, curves, title: str, linear=None, linear_label: 
     ax.set_ylabel("lateral displacement y [mm]")
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
-    fig.legend(loc="outside lower center", fontsize=8, frameon=False)  # below the axes: never over y(t)
+    entries = len(curves) + (linear is not None)
+    fig.legend(loc="outside lower center", fontsize=8, frameon=False,  # below the axes: never over y(t)
+               ncol=2 if entries > 3 else 1)
     _save(fig, path)
 
 
