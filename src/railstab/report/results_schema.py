@@ -37,8 +37,8 @@ _CRITICAL = {"critical_speed_m_s": _NUMBER, "critical_speed_km_h": _NUMBER, "hun
 RESULTS_SCHEMA = {
     "railstab_version": str, "created_utc": str, "config_sha256": str, "config": dict, "files": dict,
     "linear": {"config_sha256": str, "config_source": str, "critical_speed": _CRITICAL,
-               "critical_speed_by_method": dict, "eigenvalue_problems_by_method": dict, "no_critical_speed": str, "notes": [str],
-               "responses": [dict], "steady_curving": dict, "figures": [_FIGURE]},
+               "critical_speed_by_method": dict, "eigenvalue_problems_by_method": dict, "no_critical_speed": str,
+               "notes": [str], "responses": [dict], "steady_curving": dict, "figures": [_FIGURE]},
     "nonlinear": {"model": str, "description": str, "status": str, "summary": dict, "method": str,
                   "references": [str], "runs": [_RUN]},
     "bifurcation": {"status": str, "summary": dict, "figures": [_FIGURE], "method": str, "references": [str]},
@@ -107,10 +107,8 @@ def check_depth(value, limit: int = MAX_DEPTH) -> None:
 
 def check_results(results) -> dict:
     """``results`` if it is a ``results.json`` the report can show, else RailstabInputError."""
-    if not isinstance(results, dict) or not isinstance(results.get("railstab_version"), str):
-        raise RailstabInputError("results.json", _short(results) if not isinstance(results, dict) else
-                                 "an object without railstab_version", "an object with railstab_version (a string), "
-                                 "as railstab writes it")
+    if not isinstance(results, dict):
+        raise RailstabInputError("results.json", _short(results), "a JSON object, as railstab writes it")
     check_depth(results)
     for name, expected in RESULTS_SCHEMA.items():
         _check(results.get(name), expected, name)
