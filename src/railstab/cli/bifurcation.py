@@ -49,10 +49,10 @@ def run_bifurcation(args) -> int:
         settings = dataclasses.replace(settings, speed_min=low, speed_max=high, speed_step=step)
     methods = {"both": ("continuation", "ramp-down"), "continuation": ("continuation",)}[args.method]
     result = bifurcation_diagram(model, settings, methods, progress=not args.quiet and sys.stderr.isatty())
-    from railstab.report.bifurcation_outputs import write_bifurcation_section
+    from railstab.report.bifurcation_outputs import summary_of, write_bifurcation_section
     from railstab.report.results_folder import write_results_folder
 
-    summary = result.to_dict()
+    summary = summary_of(result)  # the same numbers as results.json
     write_results_folder(args.out, config, {
         "bifurcation": lambda folder: write_bifurcation_section(result, folder)})
     if args.json:
