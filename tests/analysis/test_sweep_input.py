@@ -97,6 +97,15 @@ def test_plots_into_a_file_fails_before_the_sweep(tmp_path, capsys, plots):
     assert not out.exists()
 
 
+@pytest.mark.parametrize("name", ["nul\0byte", "x" * 300])
+def test_plots_named_impossibly_fails_before_the_sweep(tmp_path, capsys, name):
+    out = tmp_path / "r"
+    assert main(["sweep", *GRID, "--out", str(out), "--no-progress", "--plots", str(tmp_path / name)]) \
+        == EXIT_INPUT_ERROR
+    _one_line(capsys, "--plots", "NUL")
+    assert not out.exists()
+
+
 def test_an_unknown_value_fails_before_the_sweep(tmp_path, capsys):
     out = tmp_path / "r"
     assert main(["sweep", *GRID, "--out", str(out), "--no-progress", "--value", "nope"]) == EXIT_INPUT_ERROR

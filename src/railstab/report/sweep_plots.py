@@ -131,10 +131,18 @@ def sensitivity_figure(frame, inputs, value: str = "critical_speed_m_s", max_poi
     return fig
 
 
+#: Longest name of one folder in a path on the usual file systems [bytes].
+NAME_MAX = 255
+
+
 def check_plot_folder(out_dir, option: str = "--plots") -> Path:
     """``out_dir`` as a Path if the figures can go there: a writable folder, or a path where one can
     be made (checked before a sweep, so that a bad ``--plots`` does not fail after it)."""
-    path = Path(out_dir)
+    text = os.fspath(out_dir)
+    if "\0" in text or any(len(os.fsencode(part)) > NAME_MAX for part in Path(text).parts):
+        raise RailstabInputError(option, text, f"a folder name without NUL characters, each part at most "
+                                 f"{NAME_MAX} bytes")
+    path = Path(text)
     existing = next((p for p in (path, *path.parents) if p.exists()), Path("."))
     if not existing.is_dir():
         raise RailstabInputError(option, str(out_dir), f"a folder for the figures ({existing} is a file)")
