@@ -66,7 +66,7 @@ VECTORISED_BATCH = 2**18
 #: A per-design sweep is cut into at least this many batches (load balance).
 MIN_BATCHES = 32
 
-SCHEDULERS = ("serial", "local", "tcp://HOST:PORT")
+SCHEDULERS = ("serial", "local", "tcp://HOST:PORT", "tls://HOST:PORT")
 
 
 @dataclass(frozen=True)
