@@ -15,16 +15,6 @@ from railstab.cli import EXIT_INPUT_ERROR, main
 GRID = ["--param", "yaw_stiffness=1e6:4e6:3", "--param", "conicity=0.1,0.2"]
 
 
-def _one_line(capsys, *words):
-    captured = capsys.readouterr()
-    err = captured.err
-    assert err.startswith("railstab: error:") and "Traceback" not in err, err
-    assert len(err.strip().splitlines()) == 1, err
-    for word in words:
-        assert word in err, err
-    return captured
-
-
 @pytest.fixture
 def sweep_folder(tmp_path, capsys):
     out = tmp_path / "done.parquet"
@@ -50,7 +40,7 @@ def _own_analysis(tmp_path, monkeypatch, name: str, body: str) -> str:
     return f"{name}:evaluate"
 
 
-def test_an_analysis_without_numeric_outputs(tmp_path, monkeypatch, capsys):
+def test_an_analysis_without_numeric_outputs(tmp_path, monkeypatch, capsys, one_line_error):
     analysis = _own_analysis(tmp_path, monkeypatch, "only_statuses", '''
         def evaluate(config_dict, design):
             return {"status": "nothing to compute"}
@@ -61,17 +51,17 @@ def test_an_analysis_without_numeric_outputs(tmp_path, monkeypatch, capsys):
     printed = capsys.readouterr().out
     assert "2 of 2 designs have no numeric output" in printed and "2 design(s): nothing to compute" in printed
     assert main(["sweep-plot", str(out)]) == EXIT_INPUT_ERROR
-    _one_line(capsys, "numeric output")
+    one_line_error("numeric output")
 
 
-def test_an_analysis_that_returns_no_dict(tmp_path, monkeypatch, capsys):
+def test_an_analysis_that_returns_no_dict(tmp_path, monkeypatch, one_line_error):
     analysis = _own_analysis(tmp_path, monkeypatch, "returns_a_number", '''
         def evaluate(config_dict, design):
             return 5
     ''')
     assert main(["sweep", "--analysis", analysis, "--scheduler", "serial", "--param", "conicity=0.1,0.2",
                  "--out", str(tmp_path / "r"), "--no-progress"]) == EXIT_INPUT_ERROR
-    _one_line(capsys, "returning a dict", "int")
+    one_line_error("returning a dict", "int")
 
 
 @pytest.mark.parametrize("analysis, words", [
@@ -80,36 +70,36 @@ def test_an_analysis_that_returns_no_dict(tmp_path, monkeypatch, capsys):
     ("railstab.nowhere:evaluate", "cannot be imported"), ("math:nope", "cannot be imported"),
     ("math:pi", "to be a function"), ("os:getcwd", "two arguments"), ("json:dumps", "two arguments"),
 ])
-def test_bad_analysis_names(tmp_path, capsys, analysis, words):
+def test_bad_analysis_names(tmp_path, analysis, words, one_line_error):
     out = tmp_path / "r"
     assert main(["sweep", *GRID, "--analysis", analysis, "--out", str(out), "--no-progress"]) == EXIT_INPUT_ERROR
-    _one_line(capsys, "--analysis", words)
+    one_line_error("--analysis", words)
     assert not out.exists()
 
 
 @pytest.mark.parametrize("plots", ["a_file", "a_file/below"])
-def test_plots_into_a_file_fails_before_the_sweep(tmp_path, capsys, plots):
+def test_plots_into_a_file_fails_before_the_sweep(tmp_path, plots, one_line_error):
     (tmp_path / "a_file").write_text("x")
     out = tmp_path / "r"
     assert main(["sweep", *GRID, "--out", str(out), "--no-progress", "--plots", str(tmp_path / plots)]) \
         == EXIT_INPUT_ERROR
-    _one_line(capsys, "--plots", "is a file")
+    one_line_error("--plots", "is a file")
     assert not out.exists()
 
 
 @pytest.mark.parametrize("name", ["nul\0byte", "x" * 300])
-def test_plots_named_impossibly_fails_before_the_sweep(tmp_path, capsys, name):
+def test_plots_named_impossibly_fails_before_the_sweep(tmp_path, name, one_line_error):
     out = tmp_path / "r"
     assert main(["sweep", *GRID, "--out", str(out), "--no-progress", "--plots", str(tmp_path / name)]) \
         == EXIT_INPUT_ERROR
-    _one_line(capsys, "--plots", "NUL")
+    one_line_error("--plots", "NUL")
     assert not out.exists()
 
 
-def test_an_unknown_value_fails_before_the_sweep(tmp_path, capsys):
+def test_an_unknown_value_fails_before_the_sweep(tmp_path, one_line_error):
     out = tmp_path / "r"
     assert main(["sweep", *GRID, "--out", str(out), "--no-progress", "--value", "nope"]) == EXIT_INPUT_ERROR
-    _one_line(capsys, "--value", "critical_speed_m_s")
+    one_line_error("--value", "critical_speed_m_s")
     assert not out.exists()
 
 
@@ -130,14 +120,14 @@ def _manifest(folder):
     lambda m: "[" * 100_000 + "]" * 100_000,
 ], ids=["not-json", "a-list", "no-batch-size", "text-batch-size", "zero-batch-size", "bad-format",
         "parameters-not-a-list", "grid-without-size", "factors-not-a-list", "deep"])
-def test_a_damaged_manifest(sweep_folder, capsys, damage):
+def test_a_damaged_manifest(sweep_folder, damage, one_line_error):
     manifest = sweep_folder / "_manifest.json"
     manifest.write_text(damage(_manifest(sweep_folder)))
     assert main(["sweep-plot", str(sweep_folder)]) == EXIT_INPUT_ERROR
-    _one_line(capsys, "_manifest.json")
+    one_line_error("_manifest.json")
     assert main(["sweep", *GRID, "--out", str(sweep_folder), "--no-progress", "--batch-size", "2"]) \
         == EXIT_INPUT_ERROR
-    _one_line(capsys, "--overwrite")
+    one_line_error("--overwrite")
     assert main(["sweep", *GRID, "--out", str(sweep_folder), "--no-progress", "--batch-size", "2",
                  "--overwrite"]) == 0
 
@@ -148,7 +138,7 @@ def _first_part(folder):
 
 @pytest.mark.parametrize("damage", ["truncated", "garbage", "empty", "no design column", "other types",
                                     "no value column anywhere"])
-def test_sweep_plot_on_damaged_parts(sweep_folder, tmp_path, capsys, damage):
+def test_sweep_plot_on_damaged_parts(sweep_folder, tmp_path, damage, one_line_error):
     part = _first_part(sweep_folder)
     table = pq.read_table(part)
     if damage == "truncated":
@@ -166,20 +156,20 @@ def test_sweep_plot_on_damaged_parts(sweep_folder, tmp_path, capsys, damage):
         for path in sweep_folder.glob("part-*.parquet"):
             pq.write_table(pq.read_table(path).drop(["yaw_stiffness"]), path)
     assert main(["sweep-plot", str(sweep_folder), "--out", str(tmp_path / "p")]) == EXIT_INPUT_ERROR
-    _one_line(capsys, "sweep folder")
+    one_line_error("sweep folder")
 
 
-def test_sweep_plot_into_a_file(sweep_folder, tmp_path, capsys):
+def test_sweep_plot_into_a_file(sweep_folder, tmp_path, one_line_error):
     (tmp_path / "f").write_text("")
     assert main(["sweep-plot", str(sweep_folder), "--out", str(tmp_path / "f")]) == EXIT_INPUT_ERROR
-    _one_line(capsys, "--out", "is a file")
+    one_line_error("--out", "is a file")
 
 
-def test_overwrite_refuses_foreign_files_before_computing(sweep_folder, capsys):
+def test_overwrite_refuses_foreign_files_before_computing(sweep_folder, one_line_error):
     (sweep_folder / "notes.txt").write_text("mine")
     assert main(["sweep", "--param", "conicity=0.1,0.3", "--out", str(sweep_folder), "--no-progress",
                  "--overwrite"]) == EXIT_INPUT_ERROR
-    _one_line(capsys, "holds others")
+    one_line_error("holds others")
     assert (sweep_folder / "_manifest.json").exists() and (sweep_folder / "notes.txt").exists()
 
 
@@ -200,14 +190,14 @@ def test_a_failed_connection_leaves_out_as_it_was(tmp_path):
     (["--scheduler", "tls://127.0.0.1:1", "--tls-ca-file", "not_a.pem", "--tls-cert", "not_a.pem"],
      "PEM certificate"),
 ])
-def test_tls_options(tmp_path, capsys, monkeypatch, args, words):
+def test_tls_options(tmp_path, monkeypatch, args, words, one_line_error):
     pytest.importorskip("distributed")
     monkeypatch.chdir(tmp_path)
     (tmp_path / "not_a.pem").write_text("not a certificate")
     out = tmp_path / "r"
     assert main(["sweep", "--param", "conicity=0.1,0.2", "--analysis", "critical-speed-brent", *args,
                  "--connect-timeout", "1", "--out", str(out), "--no-progress"]) == EXIT_INPUT_ERROR
-    _one_line(capsys, words)
+    one_line_error(words)
     assert not out.exists()
 
 

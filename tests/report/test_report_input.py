@@ -34,15 +34,6 @@ def _write(folder, results):
     (folder / "results.json").write_text(json.dumps(results))
 
 
-def _one_line_error(capsys, *words):
-    err = capsys.readouterr().err
-    assert err.startswith("railstab: error:") and "Traceback" not in err, err
-    assert len(err.strip().splitlines()) == 1, err
-    for word in words:
-        assert word in err, err
-    return err
-
-
 @pytest.fixture
 def secret(tmp_path):
     """A file outside the results folder whose content must never reach the report."""
@@ -59,22 +50,22 @@ def _point_first_figure_at(folder, name, key="file"):
 
 @pytest.mark.parametrize("name", ["/etc/passwd", "../secret.csv", "sub/../../secret.csv", "a\\..\\b.png"])
 @pytest.mark.parametrize("key", ["file", "csv"])
-def test_names_outside_the_folder_are_refused(folder, secret, capsys, name, key):
+def test_names_outside_the_folder_are_refused(folder, secret, name, key, one_line_error):
     _point_first_figure_at(folder, name, key)
     (folder / "report.html").unlink()
     assert main(["report", str(folder)]) == EXIT_INPUT_ERROR
-    _one_line_error(capsys, f"linear.figures.0.{key}", "inside the results folder")
+    one_line_error(f"linear.figures.0.{key}", "inside the results folder")
     assert not (folder / "report.html").exists()
 
 
-def test_a_link_that_leads_outside_is_refused(folder, secret, capsys):
+def test_a_link_that_leads_outside_is_refused(folder, secret, one_line_error):
     (folder / "looks_inside.csv").symlink_to(secret)
     _point_first_figure_at(folder, "looks_inside.csv", "csv")
     results = _results(folder)
     del results["linear"]["figures"][0]["file"]  # make the report draw from the CSV
     _write(folder, results)
     assert main(["report", str(folder)]) == EXIT_INPUT_ERROR
-    _one_line_error(capsys, "link that leads outside")
+    one_line_error("link that leads outside")
 
 
 def test_links_out_of_the_folder_are_not_embedded_in_the_file_list(folder, secret):
@@ -87,15 +78,15 @@ def test_links_out_of_the_folder_are_not_embedded_in_the_file_list(folder, secre
     assert "inner.csv" in html  # a link to a file of the folder itself is fine
 
 
-def test_results_json_and_config_toml_must_be_inside(folder, secret, capsys):
+def test_results_json_and_config_toml_must_be_inside(folder, secret, one_line_error):
     shutil.copy(folder / "config.toml", secret.with_name("config.toml"))
     (folder / "config.toml").unlink()
     (folder / "config.toml").symlink_to(secret.with_name("config.toml"))
     assert main(["report", str(folder)]) == EXIT_INPUT_ERROR
-    _one_line_error(capsys, "config.toml", "link that leads outside")
+    one_line_error("config.toml", "link that leads outside")
 
 
-def test_a_fifo_is_not_read(folder, capsys):
+def test_a_fifo_is_not_read(folder, one_line_error):
     os.mkfifo(folder / "figure.png")
     _point_first_figure_at(folder, "figure.png")
 
@@ -109,22 +100,22 @@ def test_a_fifo_is_not_read(folder, capsys):
     finally:
         signal.alarm(0)
         signal.signal(signal.SIGALRM, previous)
-    _one_line_error(capsys, "a regular file")
+    one_line_error("a regular file")
 
 
-def test_a_huge_results_json_is_refused(folder, capsys, monkeypatch):
+def test_a_huge_results_json_is_refused(folder, monkeypatch, one_line_error):
     monkeypatch.setattr(html_module, "RESULTS_JSON_LIMIT", 1000)
     assert main(["report", str(folder)]) == EXIT_INPUT_ERROR
-    _one_line_error(capsys, "at most 1,000 bytes")
+    one_line_error("at most 1,000 bytes")
 
 
 @pytest.mark.parametrize("depth", [results_schema.MAX_DEPTH + 1, 50_000])
-def test_deep_nesting_is_refused(folder, capsys, depth):
+def test_deep_nesting_is_refused(folder, depth, one_line_error):
     text = (folder / "results.json").read_text()
     nested = "[" * depth + "]" * depth
     (folder / "results.json").write_text(text.replace('"linear": {', f'"deep": {nested}, "linear": {{', 1))
     assert main(["report", str(folder)]) == EXIT_INPUT_ERROR
-    _one_line_error(capsys, "results.json")
+    one_line_error("results.json")
 
 
 def _set(results, path, value):
@@ -150,12 +141,12 @@ def _set(results, path, value):
     (("nonlinear",), {"runs": [{"response": "x.png"}]}, "nonlinear.runs.0.response"),
     (("bifurcation",), {"references": "Knudsen"}, "bifurcation.references"),
 ])
-def test_wrong_types_give_one_line(folder, capsys, path, value, words):
+def test_wrong_types_give_one_line(folder, path, value, words, one_line_error):
     results = _results(folder)
     _set(results, path, value)
     _write(folder, results)
     assert main(["report", str(folder)]) == EXIT_INPUT_ERROR
-    _one_line_error(capsys, words)
+    one_line_error(words)
 
 
 def test_missing_keys_and_odd_values_are_shown_as_they_are(folder):
@@ -185,7 +176,7 @@ _PLACES = [("linear",), ("linear", "critical_speed"), ("linear", "figures"), ("l
            ("config_sha256",), ("created_utc",), ("files",)]
 
 
-@settings(max_examples=60, deadline=None, derandomize=True,
+@settings(max_examples=60, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(place=st.sampled_from(_PLACES), value=_JSON)
 def test_any_damage_gives_exit_0_or_2(folder, linear_folder, capsys, place, value):
