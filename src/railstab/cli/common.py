@@ -6,9 +6,11 @@ import argparse
 import dataclasses
 import difflib
 import math
+import os
 import re
 import sys
 from collections.abc import Callable
+from pathlib import Path
 
 from railstab.analysis.config_tables import validate_config
 from railstab.errors import RailstabInputError
@@ -65,6 +67,11 @@ def config_from_args(args: argparse.Namespace) -> Config:
     config = load_config(args.config).with_overrides(args.overrides)
     validate_config(config)
     return config
+
+
+def shown_folder(path) -> str:
+    """A folder as printed, with one trailing slash whether given as ``out`` or ``out/``."""
+    return os.path.join(os.fspath(Path(path)), "")
 
 
 def print_json(data) -> None:
