@@ -87,12 +87,12 @@ def test_plots_into_a_file_fails_before_the_sweep(tmp_path, plots, one_line_erro
     assert not out.exists()
 
 
-@pytest.mark.parametrize("name", ["nul\0byte", "x" * 300])
-def test_plots_named_impossibly_fails_before_the_sweep(tmp_path, name, one_line_error):
+@pytest.mark.parametrize("name, why", [("nul\0byte", "NUL"), ("x" * 300, "255 bytes")])
+def test_plots_named_impossibly_fails_before_the_sweep(tmp_path, name, why, one_line_error):
     out = tmp_path / "r"
     assert main(["sweep", *GRID, "--out", str(out), "--no-progress", "--plots", str(tmp_path / name)]) \
         == EXIT_INPUT_ERROR
-    one_line_error("--plots", "NUL")
+    one_line_error("--plots", why)
     assert not out.exists()
 
 

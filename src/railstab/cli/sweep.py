@@ -90,8 +90,6 @@ def run_sweep_command(args) -> int:
 
     config = config_from_args(args)
     check_output_path(args.out, "--out")  # the store keeps its own resume checks
-    if args.plots:
-        check_output_path(args.plots, "--plots")
     get_evaluator(args.analysis).check_output(args.value)
     if args.plots is not None:
         check_plot_folder(args.plots)
@@ -190,10 +188,8 @@ def run_sweep_plot(args) -> int:
     from railstab.analysis.sweep_store import read_manifest
     from railstab.report.sweep_plots import check_plot_folder
 
-    out_dir = args.out or f"{str(args.results).rstrip('/')}_plots"
-    check_output_path(out_dir, "--out")
-    manifest = read_manifest(args.results)
     out_dir = check_plot_folder(args.out or f"{str(args.results).rstrip('/')}_plots", "--out")
+    manifest = read_manifest(args.results)
     _, value, frame = _load(args.results, manifest["parameters"], args.value, with_parameters=True)
     if value is None:
         raise RailstabInputError("RESULTS", args.results, "a sweep with a numeric output to plot (no design "

@@ -21,6 +21,7 @@ import numpy as np
 
 from railstab.analysis.sweep_sensitivity import output_summary, sensitivities
 from railstab.errors import RailstabInputError
+from railstab.io import check_output_path
 from railstab.report.plotting import new_figure, save_figure
 
 
@@ -131,21 +132,12 @@ def sensitivity_figure(frame, inputs, value: str = "critical_speed_m_s", max_poi
     return fig
 
 
-#: Longest name of one folder in a path on the usual file systems [bytes].
-NAME_MAX = 255
-
-
 def check_plot_folder(out_dir, option: str = "--plots") -> Path:
     """``out_dir`` as a Path if the figures can go there: a writable folder, or a path where one can
     be made (checked before a sweep, so that a bad ``--plots`` does not fail after it)."""
-    text = os.fspath(out_dir)
-    if "\0" in text or any(len(os.fsencode(part)) > NAME_MAX for part in Path(text).parts):
-        raise RailstabInputError(option, text, f"a folder name without NUL characters, each part at most "
-                                 f"{NAME_MAX} bytes")
-    path = Path(text)
+    check_output_path(out_dir, option)
+    path = Path(os.fspath(out_dir))
     existing = next((p for p in (path, *path.parents) if p.exists()), Path("."))
-    if not existing.is_dir():
-        raise RailstabInputError(option, str(out_dir), f"a folder for the figures ({existing} is a file)")
     if not os.access(existing, os.W_OK | os.X_OK):
         raise RailstabInputError(option, str(out_dir), f"a folder for the figures ({existing} is not writable)")
     return path
