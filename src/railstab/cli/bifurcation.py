@@ -7,6 +7,7 @@ import sys
 
 from railstab.cli.common import (
     add_config_arguments, add_out_argument, check_out, config_from_args, option_type, print_json,
+    shown_folder,
 )
 from railstab.creep.names import LAW_NAMES
 from railstab.errors import RailstabInputError
@@ -61,10 +62,10 @@ def run_bifurcation(args) -> int:
     check_out(args)
     announce_compilation(flow_kernel, not args.quiet, BIFURCATION_COMPILE_TIME)
     result = bifurcation_diagram(model, settings, methods, progress=not args.quiet and sys.stderr.isatty())
-    from railstab.report.bifurcation_outputs import write_bifurcation_section
+    from railstab.report.bifurcation_outputs import summary_of, write_bifurcation_section
     from railstab.report.results_folder import write_results_folder
 
-    summary = result.to_dict()
+    summary = summary_of(result)  # the same numbers as results.json
     write_results_folder(args.out, config, {
         "bifurcation": lambda folder: write_bifurcation_section(result, folder)}, args.out_command)
     if args.json:
@@ -89,5 +90,5 @@ def run_bifurcation(args) -> int:
         print(f"ramp-down: {result.ramp.describe()} (step {settings.speed_step:g} m/s)")
     written = ["results.json", "bifurcation_branch.csv"] + (["ramp_down.csv"] if result.ramp is not None else []) + (
         ["bifurcation_ramp_branch.csv"] if result.ramp_branch is not None else []) + ["bifurcation.png", "report.html"]
-    print(f"wrote {args.out}/ ({', '.join(written)})")
+    print(f"wrote {shown_folder(args.out)} ({', '.join(written)})")
     return 0

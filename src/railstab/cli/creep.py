@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from railstab.cli.common import add_out_argument, check_out, option_number, option_radius, staged_out
+from railstab.cli.common import add_out_argument, check_out, option_number, option_radius, shown_folder, staged_out
 from railstab.creep.curves import DIRECTIONS, creep_curves
 from railstab.creep.names import LAW_NAMES, law_name
 from railstab.io import write_bytes_atomic, write_json_atomic, write_text_atomic
@@ -76,5 +76,5 @@ def run_creep_curve(args) -> int:
         write_text_atomic(stage / "curves.csv", curves.to_csv_text())
         write_bytes_atomic(stage / "curves.png", creep_curves_png(curves))
         write_json_atomic(stage / "summary.json", summary)
-    print(f"wrote {args.out}/curves.csv, curves.png, summary.json ({len(laws)} laws, {args.direction})")
+    print(f"wrote {shown_folder(args.out)}curves.csv, curves.png, summary.json ({len(laws)} laws, {args.direction})")
     return 0

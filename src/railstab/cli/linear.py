@@ -5,9 +5,10 @@ from __future__ import annotations
 import importlib
 import math
 
+from railstab.analysis.linear_study import response_classification
 from railstab.cli.common import (
     SPEED_OPTION, add_config_arguments, add_out_argument, check_out, config_from_args, option_number, print_json,
-    staged_out,
+    shown_folder, staged_out,
 )
 from railstab.io import write_csv_atomic, write_json_atomic
 from railstab.linear import METHODS, MODELS, critical_speed, eigen_analysis, linear_response
@@ -83,7 +84,7 @@ def run_analyze(args) -> int:
     files = result.write(args.out, figures=not args.no_figures, progress=not args.quiet, command=args.out_command)
     print(result.summary(header=False))
     count = sum(len(v) for v in files.values())
-    print(f"  wrote {count} files to {args.out}/ (results.json, CSV, PNG, report.html)")
+    print(f"  wrote {count} files to {shown_folder(args.out)} (results.json, CSV, PNG, report.html)")
     return 0
 
 
@@ -129,6 +130,7 @@ def run_simulate_linear(args) -> int:
     response = linear_response(config.wheelset, speed, x0=[y0, 0, 0, 0], duration=duration, step=step,
                                method=args.method)
     eig = eigen_analysis(config.wheelset, speed)
+    classification = response_classification(eig, duration)
     from railstab.report.linear_outputs import response_stem
     from railstab.report.linear_plots import response_figure
     from railstab.report.plotting import save_figure
@@ -136,12 +138,12 @@ def run_simulate_linear(args) -> int:
     stem = response_stem(speed)
     with staged_out(args) as stage:
         write_csv_atomic(stage / f"{stem}.csv", response.columns())
-        save_figure(response_figure(response, eig.classification), stage / f"{stem}.png")
+        save_figure(response_figure(response, classification), stage / f"{stem}.png")
         write_json_atomic(stage / f"{stem}.json", {
-            "speed_m_s": speed, "method": args.method, "classification": eig.classification,
+            "speed_m_s": speed, "method": args.method, "classification": classification,
             "max_real_part_1_s": eig.max_real_part, "y0_m": y0, "duration_s": duration,
             "final_lateral_m": float(response.lateral[-1]),
         })
-    print(f"V = {speed:g} m/s ({eig.classification}): y({duration:g} s) = {response.lateral[-1] * 1e3:+.4f} mm; "
-          f"wrote {args.out}/{stem}.csv, .png, .json")
+    print(f"V = {speed:g} m/s ({classification}): y({duration:g} s) = {response.lateral[-1] * 1e3:+.4f} mm; "
+          f"wrote {shown_folder(args.out)}{stem}.csv, .png, .json")
     return 0
