@@ -40,3 +40,12 @@ def test_bad_input_exits_2_without_output(tmp_path, capsys, argv):
     assert main(["creep-curve", *argv, "--out", str(out)]) == 2
     assert "error" in capsys.readouterr().err
     assert not out.exists()
+
+
+@pytest.mark.parametrize("load", ["1e-320", "0.5", "0"])
+def test_a_vanishing_normal_load_is_refused(load, capsys):
+    """Hertz's patch of a vanishing load has no size: the load is an input error, not a
+    ZeroDivisionError in the Hertz kernel."""
+    assert main(["creep-curve", "--normal-load", load, "--out", "x"]) == 2
+    err = capsys.readouterr().err
+    assert "--normal-load" in err and ">= 1" in err and "Traceback" not in err

@@ -110,3 +110,27 @@ def test_nomenclature_doc_is_up_to_date():
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     assert (docs / "nomenclature.md").read_text() == module.text(), "run python docs/make_nomenclature.py"
+
+
+@pytest.mark.parametrize("text, depth", [("a = [[1]]", 2), ('a = "[[[["', 0), ("a = '[[[['", 0),
+                                         ('a = """x[[[\n]"""', 0), ("[t]\nv = {a = {b = 1}}", 2),
+                                         ("# [[[[\nv = 1", 0), ('v = "a\\"[["', 0), ("[" * 5000, 5000)])
+def test_toml_nesting_depth_outside_strings_and_comments(text, depth):
+    from railstab.params.limits import toml_nesting_depth
+
+    assert toml_nesting_depth(text) == depth
+
+
+def test_deep_nesting_is_refused_before_the_parser_recurses(monkeypatch):
+    """The depth is read off the text before parsing: the parser's RecursionError comes at a
+    depth that depends on the caller's own stack, so it must never be relied on."""
+    from railstab.params import config as config_module
+
+    def no_parse(text):
+        raise AssertionError("the TOML parser was asked to parse over-deep text")
+
+    monkeypatch.setattr(config_module.tomllib, "loads", no_parse)
+    with pytest.raises(RailstabInputError, match="nested at most 16 deep"):
+        config_module._parse_value("[" * 900 + "]" * 900, "--set x")
+    with pytest.raises(RailstabInputError, match="nested at most 16 deep"):
+        config_module._parse_toml("v = " + "{a = " * 20 + "1" + "}" * 20, "c.toml")

@@ -17,8 +17,8 @@ def register(subparsers) -> None:
     parser.add_argument("--law", action="append", default=None, metavar="LAW",
                         help=f"creep law, repeatable: {', '.join(LAW_NAMES)} (default: all)")
     parser.add_argument("--normal-load", default=str(WheelsetParams().normal_load),
-                        type=option_number("--normal-load", 0.0, 1e7, "N", lower_open=True),
-                        help="wheel load N [N] (default: Table 1 N0 = 45371.25 N)")
+                        type=option_number("--normal-load", 1.0, 1e7, "N"),
+                        help="wheel load N [N], >= 1 N (Hertz's patch of a vanishing load has no size; default: Table 1 N0 = 45371.25 N)")
     parser.add_argument("--friction", default="0.3", type=option_number("--friction", 0.0, 2.0, "-", lower_open=True),
                         help="coefficient of friction mu [-] (default 0.3)")
     parser.add_argument("--direction", choices=DIRECTIONS, default="longitudinal",

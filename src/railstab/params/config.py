@@ -23,7 +23,7 @@ import tomli_w
 from railstab.errors import RailstabInputError
 from railstab.params.analysis import AnalysisSettings
 from railstab.params.fields import resolve_name, shown_value
-from railstab.params.limits import MAX_DEPTH, check_structure, read_input_text
+from railstab.params.limits import MAX_DEPTH, check_structure, check_toml_text, read_input_text
 from railstab.params.wheelset import WheelsetParams
 
 DEFAULT_PRESET = "table1"
@@ -118,6 +118,7 @@ def _parse_toml(text: str, field: str, shown: str | None = None) -> dict:
     than 4300 digits.
     """
     shown = shown_value(text if shown is None else shown)
+    check_toml_text(text, field, shown)
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

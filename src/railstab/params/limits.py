@@ -67,6 +67,47 @@ def check_structure(data, field: str, max_depth: int = MAX_DEPTH, max_items: int
                 stack.append((child, depth + 1))
 
 
+def toml_nesting_depth(text: str) -> int:
+    """Deepest nesting of ``[`` and ``{`` in TOML text, outside strings and comments.
+
+    A cheap scan before parsing: Python's TOML parser recurses once per level and
+    runs out of stack (``RecursionError``) somewhere near a thousand levels, at a
+    depth that depends on how deep the caller already is, so the depth is measured
+    on the text instead.  A table header ``[a]`` or ``[[a]]`` counts as its
+    brackets; that is at most 2 and never the culprit.
+    """
+    depth = deepest = 0
+    i, n = 0, len(text)
+    while i < n:
+        char = text[i]
+        if char in "\"'":
+            quote = text[i:i + 3] if text[i:i + 3] in ('"""', "'''") else char
+            i += len(quote)
+            while i < n and not text.startswith(quote, i):
+                i += 2 if (text[i] == "\\" and quote[0] == '"') else 1
+            i += len(quote)
+            continue
+        if char == "#":
+            end = text.find("\n", i)
+            i = n if end < 0 else end
+            continue
+        if char in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif char in "]}":
+            depth = max(depth - 1, 0)
+        i += 1
+    return deepest
+
+
+def check_toml_text(text: str, field: str, shown: str, max_depth: int = MAX_DEPTH) -> None:
+    """Refuse TOML text nested deeper than ``max_depth`` before it is parsed."""
+    depth = toml_nesting_depth(text)
+    if depth > max_depth:
+        raise RailstabInputError(field, shown, f"tables and arrays nested at most {max_depth} deep "
+                                               f"(this is {depth} deep)")
+
+
 def check_memory(field: str, value, count: float, item_bytes: float, what: str,
                  budget: int = MEMORY_BUDGET) -> int:
     """Refuse an input that needs an array larger than ``budget`` bytes; return ``int(count)``.
