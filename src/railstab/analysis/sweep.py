@@ -31,7 +31,6 @@ import dataclasses
 import hashlib
 import json
 import math
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -54,6 +53,7 @@ from railstab.analysis.sweep_store import (
 from railstab.errors import RailstabInputError
 from railstab.io import to_jsonable
 from railstab.params import Config, load_config
+from railstab.progress import NoProgress, progress_bar
 
 #: Work per batch [s] the default batch size aims at for per-design analyses:
 #: large against Dask's ~ms scheduling cost per task, small enough to balance
@@ -399,11 +399,11 @@ def _frame(tables: dict):
 
 
 def _progress_bar(plan: SweepPlan, done: set, enabled: bool):
-    from tqdm import tqdm
-
-    initial = sum(np.subtract(*plan.batch_range(b)[::-1]) for b in done)
-    return tqdm(total=plan.designs.size, initial=int(initial), unit="design", file=sys.stderr,
-                disable=not enabled, desc=f"sweep {plan.evaluator.name}", dynamic_ncols=True)
+    """A bar on a terminal, whole lines elsewhere (:mod:`railstab.progress`); a silent one if disabled."""
+    initial = int(sum(np.subtract(*plan.batch_range(b)[::-1]) for b in done))
+    bar = progress_bar(plan.designs.size, f"sweep {plan.evaluator.name}", "design", enabled, initial,
+                       dynamic_ncols=True)
+    return bar if bar is not None else NoProgress()
 
 
 def plot_roles(designs_definition: dict) -> tuple[list, list]:

@@ -47,7 +47,7 @@ def parse_speeds(text: str) -> tuple[float, float, float]:
 
 
 def run_bifurcation(args) -> int:
-    from railstab.analysis.main_job import BIFURCATION_COMPILE_TIME, announce_compilation
+    from railstab.analysis.main_job import BIFURCATION_COMPILE_TIME, announce, announce_compilation
     from railstab.analysis.nonlinear_critical_speed import bifurcation_diagram, bifurcation_inputs
     from railstab.dynamics.carter_nonlinear import flow_kernel
 
@@ -61,6 +61,10 @@ def run_bifurcation(args) -> int:
     methods = {"both": ("continuation", "ramp-down"), "continuation": ("continuation",)}[args.method]
     check_out(args)
     announce_compilation(flow_kernel, not args.quiet, BIFURCATION_COMPILE_TIME)
+    steps = " and ".join({"continuation": "continuation of the hunting branch", "ramp-down": "a speed ramp-down"}[m]
+                         for m in methods)
+    announce(f"nonlinear critical speed: {steps} over {settings.speed_min:g}-{settings.speed_max:g} m/s…",
+             not args.quiet)
     result = bifurcation_diagram(model, settings, methods, progress=not args.quiet and sys.stderr.isatty())
     from railstab.report.bifurcation_outputs import summary_of, write_bifurcation_section
     from railstab.report.results_folder import write_results_folder

@@ -122,11 +122,13 @@ def _params(config, args, continue_on=()):
 
 def _simulate(config, params, args):
     """The conical model, or with a ``[profiles]`` table the real profiles (railstab.profiles.nonlinear)."""
-    from railstab.analysis.main_job import announce_compilation
+    from railstab.analysis.main_job import announce, announce_compilation
     from railstab.dynamics.kernel import run_steps
     from railstab.dynamics.simulation import simulate
 
     announce_compilation(run_steps, not args.quiet)
+    announce(f"simulating {params.model}: {params.duration:g} s at V = {params.speed:g} m/s, "
+             f"time step {params.time_step:g} s…", not args.quiet)
     if "profiles" not in config.extra:
         return simulate(config.wheelset, params, progress=not args.quiet)
     from railstab.profiles.nonlinear import simulate_profiled
@@ -244,6 +246,10 @@ def run_calibrate(args) -> int:
     label, config = configs[0]
     params = _params(config, args)
     check_out(args)
+    from railstab.analysis.main_job import announce
+
+    announce(f"calibrating {args.parameter} of {params.model} to Carter's response: about {args.scan_points} "
+             f"runs of {params.duration:g} s…", not args.quiet)
     result = calibrate_tangential_penalty(config.wheelset, params, window=args.window, bounds=args.bounds,
                                           scan_points=args.scan_points, filter_window=args.filter_window,
                                           progress=not args.quiet, parameter=args.parameter)
