@@ -185,3 +185,11 @@ def test_nan_in_the_profile_data_gives_a_status(wheel, rail):
     bad_header[L.S_U1MAX] = math.nan
     assert solve_local(bad_header, _centre(1e-4), I3, rail.data, ZERO, I3, np.zeros(4), options, geom) == \
         L.INVALID_INPUT
+
+
+def test_linear_penalty_law():
+    law = ContactLaw(normal_penalty=1e8, normal_damping=1e4).to_array()
+    assert normal_force(1e-4, 0.0, law) == 0.0  # separated
+    assert normal_force(-1e-4, 0.0, ContactLaw(normal_penalty=1e8).to_array()) == pytest.approx(1e4)
+    assert normal_force(-1e-4, -0.5, law) == pytest.approx(1.5e4)
+    assert normal_force(-1e-4, 2.0, law) == 0.0  # no tension while unloading fast

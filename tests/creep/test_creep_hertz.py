@@ -119,3 +119,11 @@ def test_axis_ratio_solves_hertz_equation(curvature_ratio):
     k = hertz_axis_ratio(curvature_ratio)
     kk, ee = sp.ellipkm1(k * k), sp.ellipe(1 - k * k)
     assert (ee / k**2 - kk) / (kk - ee) == pytest.approx(curvature_ratio, rel=1e-8)
+
+
+def test_hertz_stiffness_gives_the_load_from_the_approach():
+    # N = K_H delta^(3/2): delta ~ N^(2/3) for given curvatures (Johnson 1985, §4.2)
+    h = hertz_contact(4e4, (1 / 0.45, 0.0), (0.0, 1 / 0.3))
+    assert h.stiffness * h.penetration**1.5 == pytest.approx(4e4, rel=1e-12)
+    h2 = h.with_normal_force(1e5)
+    assert h.stiffness * h2.penetration**1.5 == pytest.approx(1e5, rel=1e-12)

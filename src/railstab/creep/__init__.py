@@ -13,7 +13,7 @@ the per-wheel relations of Carter's wheelset equations.
 Layers
 ------
 - compiled kernels (numba, plain floats, no allocation): ``creepages_kernel``,
-  ``hertz_ellipse_kernel``, ``penalty_normal_force``, ``hertz_normal_force``,
+  ``hertz_ellipse_kernel``,
   ``kalker_coefficients_kernel``, ``creep_coefficients_kernel``,
   ``kalker_linear_forces``, ``she_forces``, ``polach_forces``, ``fastsim_forces``
   and the common-signature law kernels in :mod:`railstab.creep.laws`;
@@ -32,14 +32,12 @@ _HOMES = homes_of({
     "kinematics": "creepages_kernel",
     "laws": "LAWS CreepForces CreepLaw creep_law creep_settings law_forces scale_with_load",
     "names": "LAW_NAMES law_name",
-    "normal": "hertz_normal_force penalty_normal_force",
 })
 __getattr__, __dir__ = lazy_attributes(__name__, _HOMES)
 
 __all__ = [
     "LAWS", "LAW_NAMES", "CreepCurves", "CreepForces", "CreepLaw", "HertzContact", "KalkerCoefficients",
     "creep_coefficients_kernel", "creep_curves", "creep_law", "creep_settings", "creepages_kernel",
-    "hertz_contact", "hertz_ellipse_kernel", "hertz_normal_force", "kalker_coefficients",
-    "kalker_coefficients_kernel", "kalker_table", "law_forces", "law_name", "penalty_normal_force",
-    "scale_with_load",
+    "hertz_contact", "hertz_ellipse_kernel", "kalker_coefficients",
+    "kalker_coefficients_kernel", "kalker_table", "law_forces", "law_name", "scale_with_load",
 ]
