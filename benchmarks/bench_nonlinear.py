@@ -50,7 +50,7 @@ from timing import best_of  # benchmarks/timing.py
 SNIPPET = """
 import time, json
 t0 = time.perf_counter()
-from railstab.dynamics.studies import ws_model
+from railstab.analysis.studies import ws_model
 from railstab.dynamics.simulation import simulate
 ws, nl = ws_model("WS02", duration={duration}, output_step={output_step})
 t1 = time.perf_counter()
@@ -63,7 +63,7 @@ print(json.dumps({{"import_s": t1 - t0, "run_s": t2 - t1, "status": result.statu
 
 ODE_SNIPPET = """
 import time, json
-from railstab.dynamics.studies import ws_model
+from railstab.analysis.studies import ws_model
 from railstab.dynamics.simulation import build_model, static_equilibrium
 from railstab.dynamics.ode_reference import integrate_rate_form
 ws, nl = ws_model("WS02", duration={duration})
@@ -84,7 +84,7 @@ def _subprocess(duration: float, env_extra: dict, output_step: float = 1e-3, sni
 
 def _creep_costs(penalty_per_step: float, duration: float = 2.0) -> dict:
     """Creep-law runs of the ws-creep preset relative to the penalty run, and the linearisation."""
-    from railstab.dynamics.linearisation import linearised_critical_speed
+    from railstab.analysis.linearisation import linearised_critical_speed
     from railstab.dynamics.params import CREEP_LAWS, nonlinear_params_from_config
     from railstab.dynamics.simulation import simulate
     from railstab.params import load_config
@@ -119,8 +119,8 @@ def main(argv=None) -> int:
         warm = _subprocess(0.01, {"NUMBA_CACHE_DIR": cache})
     _subprocess(0.01, {})  # make sure the default cache is filled for this process
 
+    from railstab.analysis.studies import ws_model
     from railstab.dynamics.simulation import simulate
-    from railstab.dynamics.studies import ws_model
 
     ws, nl = ws_model("WS02", duration=args.duration)
     simulate(ws, nl.replace(duration=0.01))

@@ -79,7 +79,7 @@ def _nonlinear_job(quick: bool):
     """(analysis, config, params, one design as a callable): the nonlinear wheelset if present."""
     designs = 6 if quick else 12
     try:
-        from railstab.analysis.sweep_nonlinear import evaluate
+        from railstab.analysis.sweep.nonlinear import evaluate
     except ImportError:
         points = 4000 if quick else 20000
         config = load_config().with_overrides([f"analysis.scan_points={points}", "analysis.speed_max=300"])

@@ -14,7 +14,8 @@ from pathlib import Path
 from railstab.analysis.nonlinear_critical_speed import BifurcationSettings, bifurcation_diagram
 from railstab.params import load_config
 from railstab.profiles import ContactTable, WheelsetTrack, rail_60e1_profile, s1002_profile
-from railstab.profiles.elastic import elastic_contact_table, elastic_flanged_wheelset
+from railstab.dynamics.profiled import elastic_flanged_wheelset
+from railstab.profiles.elastic import elastic_contact_table
 from railstab.report.bifurcation_plots import bifurcation_figure
 from railstab.report.plotting import new_figure, save_figure
 

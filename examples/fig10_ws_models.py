@@ -11,11 +11,12 @@ Run: python examples/fig10_ws_models.py [OUT_DIR]
 
 import sys
 
-from railstab.dynamics.studies import run_ws_models
+from railstab.analysis.studies import run_ws_models
+from railstab.report.nonlinear_outputs import write_ws_runs
 
 out = sys.argv[1] if len(sys.argv) > 1 else "figure10"
 runs = run_ws_models(models=("WS01", "WS02", "WS03"))
-runs.write(out)
+write_ws_runs(runs, out)
 for model, result in runs.results.items():
     metrics = result.metrics()
     print(f"{model}: eps_T = {result.nonlinear.tangential_penalty:.3g} N/m, growth {metrics.growth_rate:+.4f} 1/s, "

@@ -8,7 +8,7 @@ Run: python examples/fig11_ws04_calibration.py
 """
 
 from railstab.analysis.calibration import calibrate_tangential_penalty
-from railstab.dynamics.studies import ws_model
+from railstab.analysis.studies import ws_model
 
 wheelset, nonlinear = ws_model("WS04")
 result = calibrate_tangential_penalty(wheelset, nonlinear, scan_points=8)

@@ -5,7 +5,7 @@ import importlib
 import pytest
 
 PACKAGES = ["railstab", "railstab.linear", "railstab.creep", "railstab.dynamics", "railstab.profiles",
-            "railstab.contact"]
+            "railstab.contact", "railstab.analysis", "railstab.analysis.sweep"]
 
 
 @pytest.mark.parametrize("name", PACKAGES)

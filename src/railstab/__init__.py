@@ -4,7 +4,7 @@ Frames and units (used everywhere in the package): SI units (m, kg, s, N, rad);
 x forward along the track, y lateral to the left, z up (right-handed); yaw psi
 about z, roll phi about x, spin/pitch about y.
 
-``railstab.analyze(config)`` runs the main job (:mod:`railstab.analysis.main_job`);
+``railstab.analyze(config)`` runs the main job (:mod:`railstab.main_job`);
 it is imported on first use, so ``import railstab`` stays light.
 """
 
@@ -16,5 +16,5 @@ __version__ = "0.1.0"
 __all__ = ["AnalysisResult", "RailstabInputError", "RunStatus", "__version__", "analyze"]
 
 #: Public names imported on first use (:mod:`railstab.lazy`).
-__getattr__, __dir__ = lazy_attributes(__name__, {"analyze": "analysis.main_job",
-                                                  "AnalysisResult": "analysis.main_job"})
+__getattr__, __dir__ = lazy_attributes(__name__, {"analyze": "main_job",
+                                                  "AnalysisResult": "main_job"})

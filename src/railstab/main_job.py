@@ -202,8 +202,8 @@ def _nonlinear_critical_speed(model, settings, progress: bool, bars: bool):
 
 
 def _ws_models(config, progress: bool, bars: bool):
+    from railstab.analysis.studies import run_ws_models
     from railstab.dynamics import kernel
-    from railstab.dynamics.studies import run_ws_models
 
     announce(WS_PHASE, progress)
     announce_compilation(kernel.run_steps, progress)

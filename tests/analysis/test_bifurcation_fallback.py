@@ -146,7 +146,8 @@ def test_no_false_fold_across_a_sharp_bend():
 def elastic_model():
     from railstab.params import load_config
     from railstab.profiles import WheelsetTrack, rail_60e1_profile, s1002_profile
-    from railstab.profiles.elastic import elastic_contact_table, elastic_flanged_wheelset
+    from railstab.dynamics.profiled import elastic_flanged_wheelset
+    from railstab.profiles.elastic import elastic_contact_table
 
     wheelset = load_config("table1").wheelset
     track = WheelsetTrack(s1002_profile(), rail_60e1_profile(), nominal_radius=0.45, rail_inclination=1 / 40)
@@ -319,7 +320,8 @@ def test_elastic_1_20_fold_from_the_ramp_down():
     ramp-down's last hunting cycle finds the fold inside the ramp-down's 1 m/s bracket."""
     from railstab.params import load_config
     from railstab.profiles import WheelsetTrack, rail_60e1_profile, s1002_profile
-    from railstab.profiles.elastic import elastic_contact_table, elastic_flanged_wheelset
+    from railstab.dynamics.profiled import elastic_flanged_wheelset
+    from railstab.profiles.elastic import elastic_contact_table
 
     wheelset = load_config("table1").wheelset
     track = WheelsetTrack(s1002_profile(), rail_60e1_profile(), nominal_radius=0.45, rail_inclination=1 / 20)

@@ -10,8 +10,8 @@ from railstab.analysis.calibration import (
     moving_average,
     response_misfit,
 )
+from railstab.analysis.studies import ws_model
 from railstab.dynamics.simulation import simulate
-from railstab.dynamics.studies import ws_model
 from railstab.errors import RailstabInputError
 
 

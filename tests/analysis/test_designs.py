@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import stats
 
-from railstab.analysis.designs import (
+from railstab.analysis.sweep.designs import (
     RANDOM_BLOCK,
     design_space,
     parse_distribution,

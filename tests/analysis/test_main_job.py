@@ -10,14 +10,14 @@ from pathlib import Path
 import pytest
 
 import railstab
-from railstab.analysis.main_job import (
+from railstab.cli import main
+from railstab.main_job import (
     BIFURCATION_PHASE,
     COMPILING_NOTICE,
     LINEAR_PHASE,
     WRITE_PHASE,
     AnalysisResult,
 )
-from railstab.cli import main
 
 SRC = str(Path(railstab.__file__).parents[1])
 
@@ -75,7 +75,7 @@ def test_import_railstab_and_the_parser_stay_light():
 
 def test_cold_numba_cache_is_detected_and_announced(tmp_path):
     script = textwrap.dedent("""
-        from railstab.analysis.main_job import announce_compilation
+        from railstab.main_job import announce_compilation
         from railstab.creep.laws import scale_with_load
         from railstab.numba_cache import is_cached
         before = is_cached(scale_with_load)

@@ -13,8 +13,8 @@ from hypothesis import strategies as st
 from scipy import integrate, stats
 
 from railstab.analysis.sweep import default_batch_size, plan_sweep, run_sweep
-from railstab.analysis.sweep_evaluators import evaluate_rows, get_evaluator
-from railstab.analysis.sweep_store import MANIFEST, load_sweep
+from railstab.analysis.sweep.evaluators import evaluate_rows, get_evaluator
+from railstab.analysis.sweep.store import MANIFEST, load_sweep
 from railstab.errors import RailstabInputError
 from railstab.linear import critical_speed, critical_speed_batch
 from railstab.params import WheelsetParams, load_config
@@ -163,7 +163,7 @@ def test_per_design_outputs_are_columns_with_status():
 
 
 def test_own_evaluate_function_by_import_path():
-    frame = run_sweep(params=["conicity=0.1,0.2"], analysis="railstab.analysis.sweep_evaluators:critical_speed_brent",
+    frame = run_sweep(params=["conicity=0.1,0.2"], analysis="railstab.analysis.sweep.evaluators:critical_speed_brent",
                       scheduler="serial").frame
     s = load_config().analysis  # the scan of the config's [analysis] table
     expected = [critical_speed(WheelsetParams().replace(conicity=c), method="brent", speed_min=s.speed_min,

@@ -14,7 +14,7 @@ import pandas as pd
 import pytest
 
 from railstab.analysis.sweep import run_sweep
-from railstab.analysis.sweep_dask import dask_client, scheduler_security
+from railstab.analysis.sweep.cluster import dask_client, scheduler_security
 from railstab.errors import RailstabInputError
 
 distributed = pytest.importorskip("distributed")

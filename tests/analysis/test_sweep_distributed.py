@@ -18,7 +18,7 @@ import pandas as pd
 import pytest
 
 from railstab.analysis.sweep import run_sweep
-from railstab.analysis.sweep_store import load_sweep
+from railstab.analysis.sweep.store import load_sweep
 from railstab.params import load_config
 
 pytestmark = pytest.mark.slow

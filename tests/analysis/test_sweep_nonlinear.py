@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from railstab.analysis.sweep import default_batch_size, run_sweep
-from railstab.analysis.sweep_evaluators import get_evaluator
+from railstab.analysis.sweep.evaluators import get_evaluator
 from railstab.errors import RailstabInputError
 from railstab.params import load_config
 

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from railstab.analysis.sweep import plot_roles, run_sweep
-from railstab.analysis.sweep_sensitivity import output_summary, sensitivities
+from railstab.analysis.sweep.sensitivity import output_summary, sensitivities
 from railstab.errors import RailstabInputError
 from railstab.report.sweep_plots import map_grid, stability_map_figure, write_sweep_plots
 

@@ -10,13 +10,13 @@ import pytest
 import scipy.stats.qmc
 
 import railstab.analysis.calibration
-import railstab.analysis.designs
 import railstab.analysis.linear_study
 import railstab.analysis.nonlinear_critical_speed
+import railstab.analysis.profile_study
+import railstab.analysis.sweep.designs
 import railstab.cli.linear
 import railstab.creep.hertz
 import railstab.dynamics.simulation
-import railstab.profiles.summary
 from railstab.analysis.config_tables import CONFIG_TABLES
 from railstab.analysis.nonlinear_critical_speed import SETTINGS_FIELDS
 from railstab.cli import main
@@ -52,8 +52,8 @@ def no_work(monkeypatch):
         (railstab.dynamics.simulation, "simulate"), (railstab.creep.hertz, "hertz_contact"),
         (railstab.analysis.calibration, "calibrate_tangential_penalty"),
         (railstab.analysis.nonlinear_critical_speed, "bifurcation_diagram"),
-        (railstab.profiles.summary, "track_summary"),
-        (railstab.analysis.designs.DesignSpace, "rows"), (scipy.stats.qmc, "LatinHypercube"),
+        (railstab.analysis.profile_study, "track_summary"),
+        (railstab.analysis.sweep.designs.DesignSpace, "rows"), (scipy.stats.qmc, "LatinHypercube"),
     ]:
         monkeypatch.setattr(module, name, _started)
     monkeypatch.setattr(ContactTable, "build", classmethod(_started))
@@ -62,7 +62,7 @@ def no_work(monkeypatch):
     def small_linspace(start, stop, num=50, **kwargs):
         return _started() if num > 10**7 else linspace(start, stop, num, **kwargs)
 
-    monkeypatch.setattr(railstab.analysis.designs.np, "linspace", small_linspace)
+    monkeypatch.setattr(railstab.analysis.sweep.designs.np, "linspace", small_linspace)
 
 
 def _refused(capsys, argv, named):
@@ -178,10 +178,10 @@ def test_sizes_are_refused_with_the_figure(tmp_path, capsys, no_work, argv, name
 
 
 def test_grid_axes_share_one_budget(monkeypatch):
-    monkeypatch.setattr(railstab.analysis.designs, "MEMORY_BUDGET", 8000)  # bytes: 1000 grid values
-    railstab.analysis.designs.design_space(["f11=1e6:2e6:600"])
+    monkeypatch.setattr(railstab.analysis.sweep.designs, "MEMORY_BUDGET", 8000)  # bytes: 1000 grid values
+    railstab.analysis.sweep.designs.design_space(["f11=1e6:2e6:600"])
     with pytest.raises(RailstabInputError, match="--param f22 = '1e6:2e6:600' .* at most 3.12 KiB"):
-        railstab.analysis.designs.design_space(["f11=1e6:2e6:600", "f22=1e6:2e6:600"])
+        railstab.analysis.sweep.designs.design_space(["f11=1e6:2e6:600", "f22=1e6:2e6:600"])
 
 
 def test_the_size_budget_states_need_and_limit():

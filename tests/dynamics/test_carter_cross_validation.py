@@ -18,15 +18,15 @@ import math
 import pytest
 
 from railstab.dynamics import build_model
-from railstab.dynamics.equivalence import (
+from railstab.analysis.equivalence import (
     carter_equivalent,
     contact_kinematics_terms,
     critical_speed_3d,
     effective_parameters,
     terms_critical_speed,
 )
-from railstab.dynamics.linearisation import extrapolated_critical_speed, linear_eigenvalues, linearised_critical_speed
-from railstab.dynamics.studies import ws_model
+from railstab.analysis.linearisation import extrapolated_critical_speed, linear_eigenvalues, linearised_critical_speed
+from railstab.analysis.studies import ws_model
 from railstab.linear import critical_speed
 from railstab.params import load_config
 
@@ -97,7 +97,7 @@ def test_hertz_coefficients_without_spin_match_carter_with_the_same_coefficients
     1 % (measured -0.19 % at dt = 2e-5 s, -0.13 % at dt -> 0)."""
     import dataclasses
 
-    from railstab.dynamics.linearisation import hunting_eigenvalue
+    from railstab.analysis.linearisation import hunting_eigenvalue
     from railstab.dynamics.simulation import contact_creep_law, set_creep_law
     from scipy.optimize import brentq
 
@@ -126,8 +126,8 @@ def test_spin_creep_with_hertz_coefficients(rigid, follows_load):
     """
     import dataclasses
 
-    from railstab.dynamics.equivalence import spin_creep_stiffness
-    from railstab.dynamics.linearisation import hunting_eigenvalue
+    from railstab.analysis.equivalence import spin_creep_stiffness
+    from railstab.analysis.linearisation import hunting_eigenvalue
     from railstab.dynamics.simulation import contact_creep_law, set_creep_law
     from scipy.optimize import brentq
 
@@ -156,7 +156,7 @@ def test_creep_force_kinematics_of_the_tilted_contacts(rigid):
     import numpy as np
 
     from railstab.dynamics import kernel as K
-    from railstab.dynamics.linearisation import _perturbed, _rolling_state
+    from railstab.analysis.linearisation import _perturbed, _rolling_state
     from railstab.dynamics.rotation import rotation_matrix
 
     ws, nl, eff = rigid

@@ -14,8 +14,8 @@ that converges as dt -> 0 (test_convergence.py).
 import numpy as np
 import pytest
 
+from railstab.analysis.studies import ws_model
 from railstab.dynamics.simulation import simulate
-from railstab.dynamics.studies import ws_model
 
 
 @pytest.mark.slow

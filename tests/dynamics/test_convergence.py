@@ -17,7 +17,7 @@ import math
 import numpy as np
 import pytest
 
-from railstab.dynamics.studies import convergence_study, ws_model
+from railstab.analysis.studies import convergence_study, ws_model
 
 KLINGEL_PERIOD = 2 * math.pi * math.sqrt(0.45 * 0.7452 / 0.1174) / 15.0  # [s], WS02 at 15 m/s
 

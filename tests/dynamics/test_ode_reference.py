@@ -12,9 +12,9 @@ import math
 import numpy as np
 import pytest
 
+from railstab.analysis.studies import ws_model
 from railstab.dynamics.ode_reference import integrate_rate_form, lateral_difference
 from railstab.dynamics.simulation import build_model, run_from, static_equilibrium
-from railstab.dynamics.studies import ws_model
 from railstab.errors import RailstabInputError
 
 

@@ -11,10 +11,10 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from railstab.analysis.studies import carter_label, track_text, ws_model
 from railstab.cli import main
 from railstab.cli.common import shown_folder
 from railstab.dynamics.metrics import MIN_CYCLES, response_metrics
-from railstab.dynamics.studies import carter_label, track_text, ws_model
 from railstab.params import WheelsetParams
 from railstab.report.csv_figures import _axis_label, _common_label
 

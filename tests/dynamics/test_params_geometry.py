@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from railstab.dynamics.params import NonlinearParams, nonlinear_params_from_config
-from railstab.dynamics.track import wheel_geometry
+from railstab.dynamics.wheel_geometry import wheel_geometry
 from railstab.errors import RailstabInputError
 from railstab.params import WheelsetParams, load_config
 

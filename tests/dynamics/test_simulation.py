@@ -5,12 +5,12 @@ import math
 import numpy as np
 import pytest
 
+from railstab.analysis.studies import ws_model
 from railstab.dynamics import events as E
 from railstab.dynamics import kernel as K
 from railstab.dynamics.metrics import response_metrics
 from railstab.dynamics.outputs import COLUMNS
 from railstab.dynamics.simulation import build_model, simulate, static_equilibrium
-from railstab.dynamics.studies import ws_model
 from railstab.errors import RunStatus
 
 WEIGHT = 78480.0 + 1250.0 * 9.81  # paper §4.2: 78480 N load plus the wheelset's weight

@@ -7,9 +7,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from railstab.analysis.studies import ws_model
 from railstab.dynamics.simulation import simulate
 from railstab.dynamics.stick_linear import kinematic_period, stick_eigenvalues
-from railstab.dynamics.studies import ws_model
 from railstab.params import WheelsetParams
 
 UNRESTRAINED = WheelsetParams(lateral_stiffness=0.0, yaw_stiffness=0.0)

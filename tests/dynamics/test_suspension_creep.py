@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from railstab.analysis.studies import ws_model
 from railstab.contact.kernels import layout as L
 from railstab.dynamics import events as E
 from railstab.dynamics import kernel as K
@@ -13,7 +14,6 @@ from railstab.dynamics.metrics import response_metrics
 from railstab.dynamics.params import NonlinearParams
 from railstab.dynamics.rotation import matrix_from_yaw_roll_spin
 from railstab.dynamics.simulation import _static_wrench, build_model, make_state, simulate, static_equilibrium
-from railstab.dynamics.studies import ws_model
 from railstab.errors import RailstabInputError
 from railstab.params import load_config
 

@@ -11,7 +11,7 @@ half-step velocity it was first order (80.40, 80.27, 80.20 m/s at 1e-4, 5e-5,
 
 import pytest
 
-from railstab.dynamics.linearisation import linearised_critical_speed
+from railstab.analysis.linearisation import linearised_critical_speed
 from railstab.dynamics.params import nonlinear_params_from_config
 from railstab.params import load_config
 

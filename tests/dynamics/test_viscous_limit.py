@@ -17,8 +17,8 @@ import math
 
 import pytest
 
+from railstab.analysis.studies import ws_model
 from railstab.dynamics.simulation import build_model, simulate, static_equilibrium
-from railstab.dynamics.studies import ws_model
 from railstab.linear import eigen_analysis
 
 

@@ -221,7 +221,7 @@ def test_hopf_point_is_carters_with_the_local_conicity(track_40, table_40):
     from railstab.dynamics.carter_nonlinear import FlangedWheelsetSystem
     from railstab.linear import critical_speed
     from railstab.params import load_config
-    from railstab.profiles.elastic import elastic_flanged_wheelset
+    from railstab.dynamics.profiled import elastic_flanged_wheelset
 
     wheelset = load_config("table1").wheelset
     model = elastic_flanged_wheelset(wheelset, track_40, geometry=table_40)
@@ -255,7 +255,7 @@ def test_continuation_passes_the_rigid_jumps(track_40, table_40):
     from railstab.analysis.nonlinear_critical_speed import BifurcationSettings, bifurcation_diagram
     from railstab.dynamics.carter_nonlinear import FlangedWheelsetSystem
     from railstab.params import load_config
-    from railstab.profiles.elastic import elastic_flanged_wheelset
+    from railstab.dynamics.profiled import elastic_flanged_wheelset
 
     wheelset = load_config("table1").wheelset
     model = elastic_flanged_wheelset(wheelset, track_40, geometry=table_40)

@@ -12,9 +12,9 @@ import pytest
 from railstab.contact.kernels import layout as L
 from railstab.dynamics import kernel as K
 from railstab.dynamics import outputs as O
+from railstab.dynamics.profiled import bounce_damping, profile_pieces, profiled_model, settle, split_points
 from railstab.dynamics.simulation import _static_wrench, build_model, make_state, run_from
 from railstab.profiles import ContactTable, contact_geometry
-from railstab.profiles.nonlinear import bounce_damping, profile_pieces, profiled_model, settle, split_points
 
 MM = 1e-3
 
@@ -311,9 +311,9 @@ def test_piece_weight_is_a_smooth_partition_over_the_untouched_stretches(ws02, t
 
 
 def test_hook_rejects_an_inconsistent_pair_table(ws02, track40):
+    from railstab.dynamics.profiled import profiled_pairs
     from railstab.dynamics.simulation import wheelset_on_rails
     from railstab.errors import RailstabInputError
-    from railstab.profiles.nonlinear import profiled_pairs
     from railstab.profiles.surfaces import rail_surface
 
     wheelset, nonlinear = ws02

@@ -8,13 +8,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from railstab.analysis.profile_study import critical_speed_curve
 from railstab.errors import RailstabInputError
 from railstab.params import WheelsetParams
 from railstab.profiles import (
     ContactTable,
     WheelsetTrack,
     conicity_curve,
-    critical_speed_curve,
     equivalent_conicity,
     harmonic_conicity,
     integration_conicity,

@@ -8,7 +8,7 @@ from railstab.dynamics.simulation import run_from
 from railstab.params import load_config
 from railstab.profiles import ContactTable, contact_geometry, integration_conicity
 from railstab.errors import RailstabInputError
-from railstab.profiles.nonlinear import profiled_model, settle
+from railstab.dynamics.profiled import profiled_model, settle
 
 MM = 1e-3
 
@@ -72,7 +72,7 @@ def test_bifurcation_model_on_real_profiles(make_track):
     from railstab.analysis.bifurcation import hopf_point
     from railstab.dynamics.carter_nonlinear import FlangedWheelsetSystem
     from railstab.linear import critical_speed
-    from railstab.profiles.nonlinear import flanged_wheelset
+    from railstab.dynamics.profiled import flanged_wheelset
 
     wheelset = load_config("table1").wheelset
     track = make_track(wheelset, 1 / 40)
@@ -93,7 +93,7 @@ def test_flanged_wheelset_takes_the_elastic_table_by_default(make_track):
     railstab.profiles.elastic (the same as elastic_flanged_wheelset); an unknown
     geometry name is an input error naming the field."""
     from railstab.profiles.elastic import elastic_contact_table
-    from railstab.profiles.nonlinear import flanged_wheelset
+    from railstab.dynamics.profiled import flanged_wheelset
 
     wheelset = load_config("table1").wheelset
     track = make_track(wheelset, 1 / 40)

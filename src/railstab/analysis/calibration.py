@@ -36,9 +36,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import minimize_scalar
 
+from railstab.analysis.studies import PAPER_WS04_PENALTY, carter_reference
 from railstab.dynamics.params import CALIBRATION_PARAMETERS
 from railstab.dynamics.simulation import simulate
-from railstab.dynamics.studies import PAPER_WS04_PENALTY, carter_reference
 from railstab.errors import RailstabInputError
 
 
@@ -144,7 +144,7 @@ def calibrate_tangential_penalty(wheelset, nonlinear, target=None, window=None,
         viscous (creep-like) part of the tangential law.
     target : (time [s], y [m]), optional
         Target response; default Carter's linear response of the same wheelset
-        (:func:`railstab.dynamics.studies.carter_reference`).
+        (:func:`railstab.analysis.studies.carter_reference`).
     window : (float, float), optional
         Least-squares window [s]; default the whole duration.
     bounds : (float, float)

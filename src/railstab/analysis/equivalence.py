@@ -31,9 +31,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from railstab.contact.kernels import layout as L
-from railstab.dynamics.rotation import matrix_from_yaw_roll_spin
-from railstab.dynamics.simulation import _static_wrench, simulate, static_equilibrium
+from railstab.analysis.linearisation import extrapolated_critical_speed, settled_contacts
+from railstab.dynamics.simulation import simulate
 from railstab.errors import RailstabInputError
 
 #: Lateral offset of the central differences of the static equilibria [m].
@@ -71,21 +70,6 @@ class EffectiveParameters:
         return dict(self.__dict__)
 
 
-def _settled_contacts(system, lateral: float):
-    """(equilibrium, [(rolling radius [m], contact angle [rad], N [N]) left, right])."""
-    eq = static_equilibrium(system, lateral)
-    _, _, pair_out, _ = _static_wrench(system, eq.vertical, eq.roll, lateral, 0.0)
-    centre = np.array([0.0, lateral, eq.vertical])
-    axle = matrix_from_yaw_roll_spin(0.0, eq.roll, 0.0)[:, 1]
-    wheels = []
-    for k in (0, 2):  # left tread, right tread
-        d = pair_out[k, L.G_PA:L.G_PA + 3] - centre
-        n = pair_out[k, L.G_N:L.G_N + 3]
-        wheels.append((float(np.linalg.norm(d - (d @ axle) * axle)), math.atan2(abs(n[1]), n[2]),
-                       float(pair_out[k, L.F_FN]), n.copy(), axle))
-    return eq, wheels
-
-
 def _law_force_y(law, spin: float, load: float) -> float:
     """F_y [N] of ``law`` at pure spin [1/m] and load [N] (the law's kernel, scaled like the time loop's)."""
     from railstab.creep import scale_with_load
@@ -116,11 +100,11 @@ def spin_creep_stiffness(system, law, step: float = DIFFERENCE_STEP) -> float:
     when the coefficients follow the load (Hertz: f23 ~ N), through the load
     transfer N_L - N_R, which Carter's model does not have.
     """
-    _, centred = _settled_contacts(system, 0.0)
+    _, centred = settled_contacts(system, 0.0)
     r_a = centred[0][0]
 
     def lateral(y):
-        _, wheels = _settled_contacts(system, y)
+        _, wheels = settled_contacts(system, y)
         total = 0.0
         for _, _, load, n, axle in wheels:
             total += _law_force_y(law, float(axle @ n) / r_a, load) * n[2]
@@ -146,9 +130,9 @@ def effective_parameters(system, step: float = DIFFERENCE_STEP) -> EffectivePara
     eps0 = l ((delta_L - delta_R)(h) - (delta_L - delta_R)(-h)) / (4 h).
     """
     l = system.wheelset.half_contact_spacing
-    eq0, centred = _settled_contacts(system, 0.0)
-    eq_p, plus = _settled_contacts(system, step)
-    eq_m, minus = _settled_contacts(system, -step)
+    eq0, centred = settled_contacts(system, 0.0)
+    eq_p, plus = settled_contacts(system, step)
+    eq_m, minus = settled_contacts(system, -step)
     dr = lambda w: w[0][0] - w[1][0]  # noqa: E731
     dd = lambda w: w[0][1] - w[1][1]  # noqa: E731
     return EffectiveParameters(
@@ -370,7 +354,7 @@ def cross_validation(wheelset, nonlinear, low: float, high: float) -> dict:
     -------
     dict
         ``effective`` parameters, ``three_d`` (V_c at dt, dt/2, extrapolated;
-        :func:`railstab.dynamics.linearisation.extrapolated_critical_speed`),
+        :func:`railstab.analysis.linearisation.extrapolated_critical_speed`),
         ``carter_effective`` (lambda_e, k_g, delta0), ``carter_kinematics`` (plus
         the creepage kinematics, with the creep law's f11..f33 and the spin-creep
         stiffness) and ``decomposition`` [(label, V_c [m/s])] (the wheelset's
@@ -390,7 +374,6 @@ def cross_validation(wheelset, nonlinear, low: float, high: float) -> dict:
     I_y V/r0 psi', roll moments of the creep forces), which Carter's model with
     f23 at N0 lacks (-1.7 %).
     """
-    from railstab.dynamics.linearisation import extrapolated_critical_speed
     from railstab.dynamics.simulation import build_model, contact_creep_law
 
     system = build_model(wheelset, nonlinear)
@@ -413,8 +396,8 @@ def cross_validation(wheelset, nonlinear, low: float, high: float) -> dict:
 def growth_rate_curves(wheelset, nonlinear, speeds) -> list:
     """(label, hunting real parts [1/s] at ``speeds``, critical speed [m/s]) of the 3D model
     (linearised at the model's dt), Carter with the effective parameters, Carter with the
-    creepage kinematics and Table 1 as given, for :func:`railstab.dynamics.plots.plot_growth_rates`."""
-    from railstab.dynamics.linearisation import hunting_eigenvalue
+    creepage kinematics and Table 1 as given, for :func:`railstab.report.nonlinear_plots.plot_growth_rates`."""
+    from railstab.analysis.linearisation import hunting_eigenvalue
     from railstab.dynamics.simulation import build_model, contact_creep_law
     from railstab.linear.carter import damping_matrix, mass_matrix, stiffness_matrix
     from railstab.linear.state import state_matrix

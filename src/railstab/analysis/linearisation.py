@@ -12,7 +12,7 @@ x and x' are prescribed, the spin angle is cyclic), has eigenvalues
 mu = exp(s n h): s = ln(mu) / (n h) are the eigenvalues of the linearised
 continuous model up to the integrator's O(h) error.  The critical speed is
 the root of the hunting mode's real part (Brent), a second method next to the
-growth rates of the time simulations (:mod:`railstab.dynamics.equivalence`).
+growth rates of the time simulations (:mod:`railstab.analysis.equivalence`).
 """
 
 from __future__ import annotations
@@ -22,11 +22,12 @@ import math
 import numpy as np
 from scipy.optimize import brentq
 
+from railstab.contact.kernels import layout as L
 from railstab.dynamics import events as E
 from railstab.dynamics import kernel as K
 from railstab.dynamics import outputs as O
-from railstab.dynamics.rotation import rotation_matrix
-from railstab.dynamics.simulation import build_model, make_state
+from railstab.dynamics.rotation import matrix_from_yaw_roll_spin, rotation_matrix
+from railstab.dynamics.simulation import _static_wrench, build_model, make_state, static_equilibrium
 from railstab.errors import RailstabInputError
 
 #: Steps per map (n): n h = 2 ms keeps every mode below the map's Nyquist limit.
@@ -35,11 +36,24 @@ MAP_STEPS = 20
 HUNTING_MAX_FREQUENCY = 2.0 * math.pi * 30.0
 
 
+def settled_contacts(system, lateral: float):
+    """(equilibrium, [(rolling radius [m], contact angle [rad], N [N]) left, right])."""
+    eq = static_equilibrium(system, lateral)
+    _, _, pair_out, _ = _static_wrench(system, eq.vertical, eq.roll, lateral, 0.0)
+    centre = np.array([0.0, lateral, eq.vertical])
+    axle = matrix_from_yaw_roll_spin(0.0, eq.roll, 0.0)[:, 1]
+    wheels = []
+    for k in (0, 2):  # left tread, right tread
+        d = pair_out[k, L.G_PA:L.G_PA + 3] - centre
+        n = pair_out[k, L.G_N:L.G_N + 3]
+        wheels.append((float(np.linalg.norm(d - (d @ axle) * axle)), math.atan2(abs(n[1]), n[2]),
+                       float(pair_out[k, L.F_FN]), n.copy(), axle))
+    return eq, wheels
+
+
 def _rolling_state(system):
     """Settled centred pose, velocity (V, 0, 0), spin V / r_A (pure rolling)."""
-    from railstab.dynamics.equivalence import _settled_contacts
-
-    eq, wheels = _settled_contacts(system, 0.0)
+    eq, wheels = settled_contacts(system, 0.0)
     speed = system.model[K.M_SPEED]
     return make_state((0.0, 0.0, eq.vertical), 0.0, eq.roll, speed / wheels[0][0], system.model, speed)
 

@@ -94,13 +94,13 @@ def bifurcation_inputs(config) -> tuple[FlangedWheelset, BifurcationSettings]:
     (:data:`~railstab.dynamics.carter_nonlinear.FLANGE_FIELDS`), ``creep_law`` and
     ``contact_geometry``; anything else is an input error with the closest known key
     suggested.  With a ``[profiles]`` table the model's Delta r(y) is that of the
-    real profiles (:func:`railstab.profiles.nonlinear.flanged_wheelset`), from the
+    real profiles (:func:`railstab.dynamics.profiled.flanged_wheelset`), from the
     elastic contact geometry or, with ``contact_geometry = "rigid"``, the rigid one.
     """
     conical, model_keys, settings, geometry = bifurcation_table(config)
     if "profiles" not in config.extra:
         return conical, settings
-    from railstab.profiles.nonlinear import flanged_wheelset
+    from railstab.dynamics.profiled import flanged_wheelset
     from railstab.profiles.settings import track_from_config
 
     model = flanged_wheelset(config.wheelset, track_from_config(config), geometry=geometry or "elastic",
@@ -126,7 +126,7 @@ def bifurcation_table(config) -> tuple[FlangedWheelset, dict, BifurcationSetting
         if "profiles" not in config.extra:
             raise RailstabInputError("bifurcation.contact_geometry", geometry,
                                      "only with a [profiles] table (the default model has no profiles)")
-        from railstab.profiles.nonlinear import CONTACT_GEOMETRIES
+        from railstab.dynamics.profiled import CONTACT_GEOMETRIES
 
         if geometry not in CONTACT_GEOMETRIES:
             raise RailstabInputError("bifurcation.contact_geometry", geometry,

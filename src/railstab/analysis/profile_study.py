@@ -1,4 +1,5 @@
-"""Summaries of profile studies for the CLI and JSON outputs (no physics of their own)."""
+"""Profile studies for the CLI and JSON outputs: summaries of the contact geometry, and the
+equivalent conicity with Carter's critical speed at each amplitude."""
 
 from __future__ import annotations
 
@@ -6,11 +7,11 @@ import math
 
 import numpy as np
 
-from railstab.profiles.conicity import conicity_curve, critical_speed_curve, linear_parameters
-from railstab.profiles.geometry import ContactGeometry, contact_geometry
+from railstab.errors import RailstabInputError
+from railstab.profiles.conicity import ConicityCurve, conicity_curve, linear_parameters
+from railstab.profiles.geometry import ContactGeometry, contact_geometry, flange_contact_lateral
 
 MM = 1e-3
-FLANGE_ANGLE = math.radians(45.0)
 
 
 def _centred_row(geometry: ContactGeometry, i: int) -> dict:
@@ -32,13 +33,6 @@ def track_summary(track) -> dict:
     return {"track": track.describe(), "centred": _centred_row(geometry, 0)}
 
 
-def flange_contact_lateral(geometry: ContactGeometry) -> float | None:
-    """Smallest |y| [m] at which a contact angle exceeds 45 degrees (flange contact)."""
-    angles = np.maximum(geometry.left["contact_angle"], geometry.right["contact_angle"])
-    flange = np.abs(geometry.lateral[np.nan_to_num(angles) > FLANGE_ANGLE])
-    return float(flange.min()) if flange.size else None
-
-
 def geometry_summary(geometry: ContactGeometry, sample_step: float = 1.0 * MM) -> dict:
     """Values at every ``sample_step`` of y, contact jumps, flange contact onset."""
     rows = []
@@ -58,6 +52,38 @@ def geometry_summary(geometry: ContactGeometry, sample_step: float = 1.0 * MM) -
             "jumps": geometry.jumps(), "flange_contact_lateral": flange_contact_lateral(geometry),
             "two_point_lateral": {side: geometry.lateral[mask].tolist() for side, mask in two_point.items()},
             "no_solution": int(np.count_nonzero(~np.isfinite(geometry.roll)))}
+
+
+def critical_speed_curve(wheelset, curve: ConicityCurve, method: str = "closed-form") -> dict:
+    """Carter critical speed of ``wheelset`` with the conicity of each amplitude.
+
+    Parameters
+    ----------
+    wheelset : railstab.params.WheelsetParams
+        The wheelset; its ``conicity`` is replaced by gamma_e(A).
+    curve : ConicityCurve
+    method : str
+        Method of :func:`railstab.linear.critical_speed`.
+
+    Returns
+    -------
+    dict
+        ``amplitude`` [m], ``conicity`` [-], ``speed`` [m/s], ``frequency`` [Hz]
+        (NaN where gamma_e is not finite or the wheelset has no critical speed).
+    """
+    from railstab.linear import critical_speed  # scipy's eigen solvers: only when asked for
+
+    speed = np.full(curve.amplitude.shape, np.nan)
+    frequency = np.full(curve.amplitude.shape, np.nan)
+    for i, gamma in enumerate(curve.conicity):
+        if not (np.isfinite(gamma) and gamma > 0):
+            continue
+        try:
+            result = critical_speed(wheelset.replace(conicity=float(gamma)), method=method)
+        except (RailstabInputError, np.linalg.LinAlgError):
+            continue  # no critical speed for this conicity (or the eigen solve failed): NaN
+        speed[i], frequency[i] = result.speed, result.frequency
+    return {"amplitude": curve.amplitude, "conicity": curve.conicity, "speed": speed, "frequency": frequency}
 
 
 def conicity_study(geometry: ContactGeometry, amplitudes, methods, wheelset=None) -> dict:

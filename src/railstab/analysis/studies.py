@@ -133,43 +133,6 @@ class WSRuns:
         return {"models": {k: r.summary() for k, r in self.results.items()},
                 "carter": {"speed_m_s": self.linear.speed, "metrics": lin.to_dict()}}
 
-    def write(self, out_dir, parquet: bool = True, figure: bool = True) -> list:
-        """Every model's files, ``carter_linear.csv`` and ``lateral_response.png``."""
-        return write_ws_outputs(list(self.results.values()), self.linear, out_dir, parquet=parquet,
-                                figure=figure)
-
-
-def write_ws_outputs(results, linear, out_dir, parquet: bool = True, figure: bool = True,
-                     plotted=None, linear_wheelset=None) -> list:
-    """Write the runs, Carter's response and the Figure 10 analogue into ``out_dir``.
-
-    ``plotted`` (default ``results``) are the runs drawn in the figure, e.g. the
-    finest time step of a convergence study; ``linear_wheelset`` (default: the first
-    run's) is the wheelset of Carter's response ``linear``, named in the legend.
-    """
-    from pathlib import Path
-
-    from railstab.dynamics.plots import plot_lateral_responses
-    from railstab.io import write_csv_atomic
-
-    out_dir = Path(out_dir)
-    files = [path for result in results for path in result.write(out_dir, parquet=parquet)]
-    files.append(out_dir / "carter_linear.csv")
-    write_csv_atomic(files[-1], linear.columns())
-    files.append(out_dir / "lateral_responses.csv")
-    write_csv_atomic(files[-1], lateral_table(plotted or results, linear))
-    if figure:
-        files.append(out_dir / "lateral_response.png")
-        first = results[0].nonlinear
-        plot_lateral_responses(
-            files[-1],
-            [(f"{r.nonlinear.model} (eps_T = {r.nonlinear.tangential_penalty:.3g} N/m, "
-              f"dt = {r.nonlinear.time_step:.2g} s)", r.time, r.lateral, r.status.value)
-             for r in (plotted or results)],
-            f"Nonlinear wheelset ({track_text(results[0])}) vs Carter, V = {first.speed:g} m/s",
-            linear=(linear.time, linear.lateral), linear_label=carter_label(linear_wheelset or results[0].wheelset))
-    return files
-
 
 def run_ws_models(config=None, models=WS_MODELS, duration: float | None = None,
                   time_step: float | None = None, progress: bool = False) -> WSRuns:

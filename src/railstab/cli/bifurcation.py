@@ -47,7 +47,7 @@ def parse_speeds(text: str) -> tuple[float, float, float]:
 
 
 def run_bifurcation(args) -> int:
-    from railstab.analysis.main_job import BIFURCATION_COMPILE_TIME, announce_compilation
+    from railstab.main_job import BIFURCATION_COMPILE_TIME, announce_compilation
     from railstab.analysis.nonlinear_critical_speed import bifurcation_diagram, bifurcation_inputs
     from railstab.dynamics.carter_nonlinear import flow_kernel
 

@@ -75,7 +75,7 @@ def register(subparsers) -> None:
 
 
 def run_analyze(args) -> int:
-    from railstab.analysis.main_job import analyze, header_line
+    from railstab.main_job import analyze, header_line
 
     config = config_from_args(args)
     check_out(args)
@@ -89,7 +89,7 @@ def run_analyze(args) -> int:
 
 
 def run_critical_speed(args) -> int:
-    from railstab.analysis.main_job import format_speed
+    from railstab.main_job import format_speed
 
     config = config_from_args(args)
     s = config.analysis

@@ -92,7 +92,7 @@ def register(subparsers) -> None:
 
 def _configs(args):
     """[(label, Config)] from CONFIG or --model (exactly one of them)."""
-    from railstab.dynamics.studies import check_model_name, ws_config
+    from railstab.analysis.studies import check_model_name, ws_config
 
     if args.config is not None and args.model:
         raise RailstabInputError("--model", " ".join(args.model), "either CONFIG or --model, not both")
@@ -121,15 +121,15 @@ def _params(config, args, continue_on=()):
 
 
 def _simulate(config, params, args):
-    """The conical model, or with a ``[profiles]`` table the real profiles (railstab.profiles.nonlinear)."""
-    from railstab.analysis.main_job import announce_compilation
+    """The conical model, or with a ``[profiles]`` table the real profiles (railstab.dynamics.profiled)."""
+    from railstab.main_job import announce_compilation
     from railstab.dynamics.kernel import run_steps
     from railstab.dynamics.simulation import simulate
 
     announce_compilation(run_steps, not args.quiet)
     if "profiles" not in config.extra:
         return simulate(config.wheelset, params, progress=not args.quiet)
-    from railstab.profiles.nonlinear import simulate_profiled
+    from railstab.dynamics.profiled import simulate_profiled
 
     for option in ("convergence", "critical_speed"):
         if getattr(args, option):
@@ -139,7 +139,7 @@ def _simulate(config, params, args):
 
 
 def _report(result, quiet: bool) -> None:
-    from railstab.dynamics.studies import track_text
+    from railstab.analysis.studies import track_text
 
     if quiet:
         return
@@ -152,8 +152,9 @@ def _report(result, quiet: bool) -> None:
 
 
 def run_simulate_nonlinear(args) -> int:
-    from railstab.dynamics.studies import carter_reference, convergence_study, write_ws_outputs
-    from railstab.profiles.nonlinear import carter_reference_wheelset
+    from railstab.analysis.studies import carter_reference, convergence_study
+    from railstab.report.nonlinear_outputs import write_ws_outputs
+    from railstab.dynamics.profiled import carter_reference_wheelset
 
     runs = [(label, config, _params(config, args, args.continue_on)) for label, config in _configs(args)]
     check_out(args)
@@ -186,8 +187,8 @@ def run_simulate_nonlinear(args) -> int:
 
 
 def _critical_speed(wheelset, params, args, stage) -> None:
-    """Linearised 3D critical speed vs Carter's (railstab.dynamics.equivalence.cross_validation)."""
-    from railstab.dynamics.equivalence import cross_validation
+    """Linearised 3D critical speed vs Carter's (railstab.analysis.equivalence.cross_validation)."""
+    from railstab.analysis.equivalence import cross_validation
 
     low, high = args.critical_speed
     if params.tangential_law != "creep":
@@ -199,8 +200,8 @@ def _critical_speed(wheelset, params, args, stage) -> None:
         raise RailstabInputError("--critical-speed", f"{low:g} {high:g}",
                                  f"a bracket with decay at LOW and growth at HIGH ({error})") from None
     write_json_atomic(Path(stage) / "critical_speed.json", out)
-    from railstab.dynamics.equivalence import growth_rate_curves
-    from railstab.dynamics.plots import plot_growth_rates
+    from railstab.analysis.equivalence import growth_rate_curves
+    from railstab.report.nonlinear_plots import plot_growth_rates
 
     speeds = np.linspace(low, high, 26)
     plot_growth_rates(Path(stage) / "critical_speed.png", speeds,
@@ -233,8 +234,8 @@ def _print_convergence(study, quiet: bool) -> None:
 
 def run_calibrate(args) -> int:
     from railstab.analysis.calibration import calibrate_tangential_penalty
-    from railstab.dynamics.plots import plot_lateral_responses, plot_misfit_curve
-    from railstab.dynamics.studies import carter_reference
+    from railstab.report.nonlinear_plots import plot_lateral_responses, plot_misfit_curve
+    from railstab.analysis.studies import carter_reference
 
     if not args.model and args.config is None:
         args.model = ["WS04"]

@@ -117,7 +117,7 @@ def _emit(args, summary: dict, lines: list[str]) -> None:
 
 def run_show(args) -> int:
     from railstab.profiles import write_profile_csv
-    from railstab.profiles.summary import track_summary
+    from railstab.analysis.profile_study import track_summary
 
     _, track = _track(args)
     summary = track_summary(track)
@@ -149,7 +149,7 @@ def _lateral_grid(args):
 
 def run_contact_geometry(args) -> int:
     from railstab.profiles import ContactTable
-    from railstab.profiles.summary import geometry_summary
+    from railstab.analysis.profile_study import geometry_summary
 
     _, track = _track(args)
     lateral_max, step = _lateral_grid(args)
@@ -189,7 +189,7 @@ def _yawed(track, lateral, yaw):
 
 def run_conicity(args) -> int:
     from railstab.profiles import ContactTable
-    from railstab.profiles.summary import conicity_study
+    from railstab.analysis.profile_study import conicity_study
 
     config, track = _track(args)
     amplitude_max, amplitude_step = args.amplitude_max, args.amplitude_step

@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import math
 
-from railstab.analysis.designs import DISTRIBUTIONS, SAMPLING_METHODS
-from railstab.analysis.sweep_evaluators import available_analyses, get_evaluator
+from railstab.analysis.sweep.designs import DISTRIBUTIONS, SAMPLING_METHODS
+from railstab.analysis.sweep.evaluators import available_analyses, get_evaluator
 from railstab.cli.common import add_config_arguments, config_from_args, option_number, print_json
 from railstab.errors import RailstabInputError
 from railstab.io import check_output_path
 
 #: Upper limit of ``--samples`` and ``--batch-size``: the memory budget of the
-#: design space (railstab.analysis.designs) is the finer limit.
+#: design space (railstab.analysis.sweep.designs) is the finer limit.
 _MAX_COUNT = 10**12
 
 _PARAM_HELP = ("a varied parameter, repeatable: NAME=a:b:n (n points from a to b; a:b:n:log for "
@@ -79,7 +79,7 @@ def _security(args):
             raise RailstabInputError("--tls-ca-file", args.tls_ca_file or args.tls_cert or args.tls_key,
                                      "TLS files with --scheduler tls://HOST:PORT only")
         return None
-    from railstab.analysis.sweep_dask import scheduler_security
+    from railstab.analysis.sweep.cluster import scheduler_security
 
     return scheduler_security(args.scheduler, args.tls_ca_file, args.tls_cert, args.tls_key)
 
@@ -126,7 +126,7 @@ def _load(out, parameters, value, with_parameters: bool):
     The value is a numeric output (the first one by default); None when the sweep has none
     (every design failed, and the analysis did not declare its outputs).
     """
-    from railstab.analysis.sweep_store import load_sweep, part_columns
+    from railstab.analysis.sweep.store import load_sweep, part_columns
 
     outputs = [c for c in part_columns(out) if c != "design" and c not in parameters]
     numeric = [c for c in part_columns(out, numeric=True) if c in outputs]
@@ -140,7 +140,7 @@ def _load(out, parameters, value, with_parameters: bool):
 
 
 def _summary(result, value, with_parameters: bool) -> dict:
-    from railstab.analysis.sweep_sensitivity import output_summary, status_counts
+    from railstab.analysis.sweep.sensitivity import output_summary, status_counts
 
     stats = result.stats
     outputs, value, result.frame = _load(result.out, result.plan.designs.names, value, with_parameters)
@@ -185,7 +185,7 @@ def _plots(frame, designs_definition, out_dir, value) -> list:
 
 
 def run_sweep_plot(args) -> int:
-    from railstab.analysis.sweep_store import read_manifest
+    from railstab.analysis.sweep.store import read_manifest
     from railstab.report.sweep_plots import check_plot_folder
 
     out_dir = check_plot_folder(args.out or f"{str(args.results).rstrip('/')}_plots", "--out")

@@ -97,7 +97,7 @@ from railstab.lazy import homes_of, lazy_attributes
 _HOMES = homes_of({
     "kernels.layout": "layout",
     "pair": "ContactGeometry ContactLaw ContactPair default_options",
-    "profiles": "Arc PlanarCurve Segment Spline circle tangent_arcs",
+    "planar_curves": "Arc PlanarCurve Segment Spline circle tangent_arcs",
     "surfaces": "ExtrusionSurface RevolutionSurface SuperEllipseExtrusion SuperEllipsoid Surface "
                 "check_pose circular_rail",
 })

@@ -13,7 +13,7 @@ import numpy as np
 
 from railstab.contact.kernels import layout as L
 from railstab.contact.kernels.geometry import evaluate
-from railstab.contact.profiles import PlanarCurve, _positive, circle
+from railstab.contact.planar_curves import PlanarCurve, _positive, circle
 from railstab.errors import RailstabInputError
 
 _ORTHO_TOL = 1e-9

@@ -7,7 +7,7 @@ circle.  Pairs: left tread, left flank, right tread, right flank.
 
 :class:`ContactPair` and :func:`pair_table` describe the pairs of any model to
 the kernel (the conical model's four here, the pieces of a real profile in
-:mod:`railstab.profiles.nonlinear`).
+:mod:`railstab.dynamics.profiled`).
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from railstab.contact.pair import ContactLaw, default_options
-from railstab.contact.profiles import Segment
+from railstab.contact.planar_curves import Segment
 from railstab.contact.surfaces import RevolutionSurface, circular_rail
 from railstab.dynamics import kernel as K
 from railstab.dynamics import outputs as O

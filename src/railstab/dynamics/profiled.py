@@ -1,4 +1,4 @@
-"""Real profiles in the nonlinear models (issue 6, part 4).
+"""Real profiles in the nonlinear models.
 
 :func:`flanged_wheelset` gives the bifurcation model of
 :mod:`railstab.dynamics.carter_nonlinear` (Carter's wheelset with flange contact
@@ -45,7 +45,8 @@ from pathlib import PurePath
 import numpy as np
 
 from railstab.errors import RailstabInputError
-from railstab.profiles.geometry import ContactTable
+from railstab.profiles.elastic import ElasticContactGeometry, elastic_contact_table
+from railstab.profiles.geometry import ContactTable, contact_geometry, flange_contact_lateral
 from railstab.profiles.surfaces import (
     _chord_parameter,
     rail_points,
@@ -415,8 +416,6 @@ def flanged_wheelset(wheelset, track: WheelsetTrack, table: ContactTable | None 
     them and the flange onset (tests/analysis/test_bifurcation_fallback.py).
     """
     from railstab.dynamics.carter_nonlinear import FlangedWheelset
-    from railstab.profiles.elastic import BIFURCATION_TABLE_RANGE, elastic_flanged_wheelset
-    from railstab.profiles.summary import flange_contact_lateral
 
     geometry = geometry or ("rigid" if table is not None else "elastic")
     if geometry not in CONTACT_GEOMETRIES:
@@ -429,4 +428,48 @@ def flanged_wheelset(wheelset, track: WheelsetTrack, table: ContactTable | None 
     model.setdefault("flange_clearance", flange_contact_lateral(rigid))
     return FlangedWheelset(wheelset=wheelset,
                            rolling_radius_difference=(rigid.lateral[finite], rigid.delta_r[finite]),
+                           **model)
+
+
+#: Lateral range of the Delta r(y) tables of the bifurcation model [m]: hunting cycles
+#: reach 16 mm above ~34 m/s on S1002/60E1, and np.interp holds a table constant beyond its end.
+BIFURCATION_TABLE_RANGE = 20.0 * MM
+
+
+def elastic_flanged_wheelset(wheelset, track: WheelsetTrack, geometry: ElasticContactGeometry | None = None,
+                             wheel_load: float | None = None, **model):
+    """The bifurcation model (:class:`~railstab.dynamics.carter_nonlinear.FlangedWheelset`)
+    with the elastic rolling-radius difference of real profiles.
+
+    Parameters
+    ----------
+    wheelset : WheelsetParams
+        Its ``normal_load`` N0 [N] is the wheel load unless ``wheel_load`` is given.
+    track : WheelsetTrack
+        Its nominal radius should be the wheelset's rolling radius.
+    geometry : ElasticContactGeometry, optional
+        Elastic table of ``track`` (|y| <= :data:`BIFURCATION_TABLE_RANGE` in 0.05 mm
+        steps if not given).
+    wheel_load : float, optional
+        Vertical load per wheel Q [N] for the table.
+    **model
+        Other fields of ``FlangedWheelset`` (creep law, flange stiffness, friction).
+
+    Notes
+    -----
+    As :func:`railstab.dynamics.profiled.flanged_wheelset` with the elastic Delta r(y)
+    in place of the rigid one; the flange clearance still defaults to the rigid
+    flange-contact onset (a rigid contact angle above 45 degrees, S1002/60E1 1:40:
+    6.3 mm), so that the two models differ in Delta r only.
+    """
+    from railstab.dynamics.carter_nonlinear import FlangedWheelset
+
+    if geometry is None:
+        load = wheelset.normal_load if wheel_load is None else wheel_load
+        geometry = elastic_contact_table(track, load, lateral_max=BIFURCATION_TABLE_RANGE)
+    finite = np.isfinite(geometry.delta_r)
+    if "flange_clearance" not in model:
+        model["flange_clearance"] = flange_contact_lateral(contact_geometry(track, geometry.lateral))
+    return FlangedWheelset(wheelset=wheelset,
+                           rolling_radius_difference=(geometry.lateral[finite], geometry.delta_r[finite]),
                            **model)

@@ -37,6 +37,7 @@ from railstab.linear.carter import (
     stiffness_matrix,
 )
 from railstab.linear.state import state_matrix
+from railstab.profiles.conicity import klingel_wavelength
 
 METHODS = ("closed-form", "brent", "sweep")
 
@@ -239,23 +240,6 @@ class CriticalSpeedResult:
             "crossings": [c.to_dict() for c in self.crossings],
             "eigenvalue_evaluations": self.evaluations,
         }
-
-
-def klingel_wavelength(rolling_radius: float, half_contact_spacing: float, conicity: float) -> float:
-    """Klingel's kinematic wavelength L = 2 pi sqrt(r0 l / lambda0) [m] (Klingel 1883).
-
-    Parameters
-    ----------
-    rolling_radius : float
-        r0 [m].
-    half_contact_spacing : float
-        l [m].
-    conicity : float
-        lambda0 [-]; zero gives an infinite wavelength.
-    """
-    if conicity <= 0:
-        return math.inf
-    return 2 * math.pi * math.sqrt(rolling_radius * half_contact_spacing / conicity)
 
 
 class NoCriticalSpeed(RailstabInputError):

@@ -9,17 +9,18 @@
 - :mod:`~railstab.profiles.kernels`: the compiled rigid-contact search;
 - :mod:`~railstab.profiles.geometry`: :func:`contact_geometry`, :class:`ContactTable`;
 - :mod:`~railstab.profiles.conicity`: EN 15302 equivalent conicity (harmonic
-  linearisation and Klingel integration), wavelength, Carter critical speed;
+  linearisation and Klingel integration), Klingel's wavelength, the equivalent
+  parameters of Carter's linear wheelset;
 - :mod:`~railstab.profiles.settings`: the ``[profiles]`` config table;
 - :mod:`~railstab.profiles.surfaces`: the profiles as :mod:`railstab.contact` master
   surfaces (wheel: revolution of the profile spline, rail: extrusion of the inclined
   upper surface) and first guesses from the rigid table;
 - :mod:`~railstab.profiles.elastic`: elastic (multi-point) contact geometry, continuous
-  through the contact-point jumps (:func:`~railstab.profiles.elastic.elastic_contact_table`);
-- :mod:`~railstab.profiles.nonlinear`: the :mod:`railstab.dynamics` wheelset on real
-  profiles (:func:`~railstab.profiles.nonlinear.profiled_model`, ``settle``,
-  ``simulate_profiled``) and the bifurcation model on real profiles
-  (:func:`~railstab.profiles.nonlinear.flanged_wheelset`, elastic or rigid Delta r).
+  through the contact-point jumps (:func:`~railstab.profiles.elastic.elastic_contact_table`).
+
+The models on real profiles are in :mod:`railstab.dynamics.profiled`, the profile
+studies (summaries, conicity with Carter's critical speed) in
+:mod:`railstab.analysis.profile_study`.
 
 Frames: x forward, y lateral (left), z up; profile coordinates: field side positive.
 """
@@ -29,8 +30,8 @@ from railstab.lazy import homes_of, lazy_attributes
 #: Public attributes by submodule, imported on first use (:mod:`railstab.lazy`).
 _HOMES = homes_of({
     "kernels": "kernels",
-    "conicity": "METHODS ConicityCurve conicity_curve critical_speed_curve equivalent_conicity "
-                "harmonic_conicity integration_conicity linear_parameters",
+    "conicity": "METHODS ConicityCurve conicity_curve equivalent_conicity harmonic_conicity "
+                "integration_conicity klingel_wavelength linear_parameters",
     "elastic": "ElasticContactGeometry elastic_contact_geometry elastic_contact_table",
     "geometry": "ContactGeometry ContactTable contact_geometry",
     "profile": "Profile read_profile_csv smooth_profile write_profile_csv",
@@ -43,8 +44,9 @@ __getattr__, __dir__ = lazy_attributes(__name__, _HOMES)
 __all__ = [
     "METHODS", "ConicityCurve", "ContactGeometry", "ContactTable", "ElasticContactGeometry", "Profile",
     "WheelsetTrack", "elastic_contact_geometry", "elastic_contact_table",
-    "conical_wheel_profile", "conicity_curve", "contact_geometry", "critical_speed_curve",
-    "equivalent_conicity", "harmonic_conicity", "integration_conicity", "kernels", "knife_edge_rail_profile", "linear_parameters",
+    "conical_wheel_profile", "conicity_curve", "contact_geometry",
+    "equivalent_conicity", "harmonic_conicity", "integration_conicity", "kernels", "klingel_wavelength", "knife_edge_rail_profile",
+    "linear_parameters",
     "load_profile", "rail_60e1_profile", "read_profile_csv", "s1002_height", "s1002_profile",
     "smooth_profile", "track_from_config", "write_profile_csv",
 ]

@@ -46,7 +46,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import brentq
 
 from railstab.errors import RailstabInputError
 
@@ -169,6 +168,9 @@ def _turning_points(y, d, y0, amplitude):
 
     if upper(top) - lower(top) < 2 * amplitude:
         return None
+    # scipy.optimize only here: Carter's model imports this module for Klingel's wavelength
+    from scipy.optimize import brentq
+
     width = lambda level: upper(level) - lower(level) - 2 * amplitude  # noqa: E731
     level = brentq(width, g0, top, xtol=1e-30, rtol=1e-15, maxiter=200)
     return lower(level), upper(level)
@@ -292,6 +294,23 @@ class ConicityCurve:
         return out
 
 
+def klingel_wavelength(rolling_radius: float, half_contact_spacing: float, conicity: float) -> float:
+    """Klingel's kinematic wavelength L = 2 pi sqrt(r0 l / lambda0) [m] (Klingel 1883).
+
+    Parameters
+    ----------
+    rolling_radius : float
+        r0 [m].
+    half_contact_spacing : float
+        l [m].
+    conicity : float
+        lambda0 [-]; zero gives an infinite wavelength.
+    """
+    if conicity <= 0:
+        return math.inf
+    return 2 * math.pi * math.sqrt(rolling_radius * half_contact_spacing / conicity)
+
+
 def conicity_curve(lateral, delta_r, amplitude, rolling_radius: float, half_contact_spacing: float,
                    method: str = "integration") -> ConicityCurve:
     """Equivalent conicity and Klingel wavelength over ``amplitude`` [m].
@@ -309,45 +328,11 @@ def conicity_curve(lateral, delta_r, amplitude, rolling_radius: float, half_cont
     method : str
         ``"integration"`` (EN 15302 Annex B, default) or ``"harmonic"``.
     """
-    from railstab.linear import klingel_wavelength
-
     amplitude = np.atleast_1d(np.asarray(amplitude, dtype=float))
     conicity = equivalent_conicity(lateral, delta_r, amplitude, method)
     wavelength = np.array([klingel_wavelength(rolling_radius, half_contact_spacing, c)
                            if np.isfinite(c) else math.nan for c in conicity])
     return ConicityCurve(amplitude, conicity, wavelength, method, rolling_radius, half_contact_spacing)
-
-
-def critical_speed_curve(wheelset, curve: ConicityCurve, method: str = "closed-form") -> dict:
-    """Carter critical speed of ``wheelset`` with the conicity of each amplitude.
-
-    Parameters
-    ----------
-    wheelset : railstab.params.WheelsetParams
-        The wheelset; its ``conicity`` is replaced by gamma_e(A).
-    curve : ConicityCurve
-    method : str
-        Method of :func:`railstab.linear.critical_speed`.
-
-    Returns
-    -------
-    dict
-        ``amplitude`` [m], ``conicity`` [-], ``speed`` [m/s], ``frequency`` [Hz]
-        (NaN where gamma_e is not finite or the wheelset has no critical speed).
-    """
-    from railstab.linear import critical_speed
-
-    speed = np.full(curve.amplitude.shape, np.nan)
-    frequency = np.full(curve.amplitude.shape, np.nan)
-    for i, gamma in enumerate(curve.conicity):
-        if not (np.isfinite(gamma) and gamma > 0):
-            continue
-        try:
-            result = critical_speed(wheelset.replace(conicity=float(gamma)), method=method)
-        except (RailstabInputError, np.linalg.LinAlgError):
-            continue  # no critical speed for this conicity (or the eigen solve failed): NaN
-        speed[i], frequency[i] = result.speed, result.frequency
-    return {"amplitude": curve.amplitude, "conicity": curve.conicity, "speed": speed, "frequency": frequency}
 
 
 def linear_parameters(geometry, amplitude: float, method: str = "integration") -> dict:

@@ -295,3 +295,14 @@ def lookup_rows(y0: float, dy: float, values: np.ndarray, yaw_grid: np.ndarray,
     lower = _lerp(values[k][i], values[k][i + 1], t)
     upper = _lerp(values[k + 1][i], values[k + 1][i + 1], t)
     return _lerp(lower, upper, v)
+
+
+#: Contact angle above which a contact is on the flange [rad].
+FLANGE_ANGLE = math.radians(45.0)
+
+
+def flange_contact_lateral(geometry: ContactGeometry) -> float | None:
+    """Smallest |y| [m] at which a contact angle exceeds 45 degrees (flange contact)."""
+    angles = np.maximum(geometry.left["contact_angle"], geometry.right["contact_angle"])
+    flange = np.abs(geometry.lateral[np.nan_to_num(angles) > FLANGE_ANGLE])
+    return float(flange.min()) if flange.size else None

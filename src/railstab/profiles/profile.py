@@ -178,11 +178,22 @@ def _check_monotone(points, lines, start, stop, where) -> None:
                                  "(a wheel everywhere, a rail over its head between the widest points)")
 
 
+def upper_surface(lateral: np.ndarray, height: np.ndarray) -> slice:
+    """The part of a rail polyline seen from above: from its highest point outwards
+    on both sides for as long as the lateral coordinate keeps moving outwards."""
+    top = int(np.argmax(height))
+    step = np.diff(lateral)
+    direction = 1.0 if lateral[-1] > lateral[0] else -1.0
+    forward = np.flatnonzero(direction * step[top:] <= 0)
+    backward = np.flatnonzero(direction * step[:top][::-1] <= 0)
+    stop = top + (forward[0] if forward.size else len(step) - top) + 1
+    start = top - (backward[0] if backward.size else top)
+    return slice(start, stop)
+
+
 def _check_rail_head(points, lines, where) -> None:
     """The head seen from above (from the top outwards while the lateral coordinate
     keeps moving out) must span the whole width: a fold in the head is an error."""
-    from railstab.profiles.track import upper_surface
-
     part = upper_surface(points[:, 0], points[:, 1])
     low, high = int(np.argmin(points[:, 0])), int(np.argmax(points[:, 0]))
     for extreme, end in ((low, part.start), (high, part.stop - 1)):

@@ -18,7 +18,7 @@ from scipy.interpolate import CubicSpline
 
 from railstab.errors import RailstabInputError
 from railstab.params.fields import FieldSpec, validate_fields
-from railstab.profiles.profile import Profile
+from railstab.profiles.profile import Profile, upper_surface
 
 MM = 1e-3
 
@@ -149,19 +149,6 @@ def wheel_samples(track: WheelsetTrack, side: str) -> np.ndarray:
         axial, slope = -axial, -slope
     order = np.argsort(axial)
     return np.ascontiguousarray(np.vstack([axial, radius, slope, s])[:, order])
-
-
-def upper_surface(lateral: np.ndarray, height: np.ndarray) -> slice:
-    """The part of a rail polyline seen from above: from its highest point outwards
-    on both sides for as long as the lateral coordinate keeps moving outwards."""
-    top = int(np.argmax(height))
-    step = np.diff(lateral)
-    direction = 1.0 if lateral[-1] > lateral[0] else -1.0
-    forward = np.flatnonzero(direction * step[top:] <= 0)
-    backward = np.flatnonzero(direction * step[:top][::-1] <= 0)
-    stop = top + (forward[0] if forward.size else len(step) - top) + 1
-    start = top - (backward[0] if backward.size else top)
-    return slice(start, stop)
 
 
 @dataclass(frozen=True)

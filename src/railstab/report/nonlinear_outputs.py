@@ -4,7 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from railstab.analysis.studies import carter_label, lateral_table, track_text
 from railstab.errors import RunStatus
+from railstab.io import write_csv_atomic
 
 METHOD_TEXT = (
     "The paper's §4.2 models: a 6-DOF rigid wheelset (forward motion prescribed at V, every other DOF free) "
@@ -35,7 +37,7 @@ def _metrics_with_units(metrics: dict) -> dict:
 
 def write_nonlinear_section(runs, folder: Path, figures: bool = True) -> tuple[dict, dict]:
     """Time series, Carter's reference and the Figure 10 analogue of :class:`WSRuns`."""
-    written = [Path(p).name for p in runs.write(folder, parquet=True, figure=figures)]
+    written = [Path(p).name for p in write_ws_runs(runs, folder, parquet=True, figure=figures)]
     files = {}
     for name in written:
         files.setdefault(name.rsplit(".", 1)[-1], []).append(name)
@@ -68,3 +70,38 @@ def write_nonlinear_section(runs, folder: Path, figures: bool = True) -> tuple[d
                               "friction by a tangential penalty (Table 2).",
                "method": METHOD_TEXT, "references": REFERENCES, "runs": entries}
     return files, section
+
+
+def write_ws_runs(runs, out_dir, parquet: bool = True, figure: bool = True) -> list:
+    """Every model's files of :class:`~railstab.analysis.studies.WSRuns`, ``carter_linear.csv``
+    and ``lateral_response.png``."""
+    return write_ws_outputs(list(runs.results.values()), runs.linear, out_dir, parquet=parquet, figure=figure)
+
+
+def write_ws_outputs(results, linear, out_dir, parquet: bool = True, figure: bool = True,
+                     plotted=None, linear_wheelset=None) -> list:
+    """Write the runs, Carter's response and the Figure 10 analogue into ``out_dir``.
+
+    ``plotted`` (default ``results``) are the runs drawn in the figure, e.g. the
+    finest time step of a convergence study; ``linear_wheelset`` (default: the first
+    run's) is the wheelset of Carter's response ``linear``, named in the legend.
+    """
+    from railstab.report.nonlinear_plots import plot_lateral_responses  # matplotlib: only with figures
+
+    out_dir = Path(out_dir)
+    files = [path for result in results for path in result.write(out_dir, parquet=parquet)]
+    files.append(out_dir / "carter_linear.csv")
+    write_csv_atomic(files[-1], linear.columns())
+    files.append(out_dir / "lateral_responses.csv")
+    write_csv_atomic(files[-1], lateral_table(plotted or results, linear))
+    if figure:
+        files.append(out_dir / "lateral_response.png")
+        first = results[0].nonlinear
+        plot_lateral_responses(
+            files[-1],
+            [(f"{r.nonlinear.model} (eps_T = {r.nonlinear.tangential_penalty:.3g} N/m, "
+              f"dt = {r.nonlinear.time_step:.2g} s)", r.time, r.lateral, r.status.value)
+             for r in (plotted or results)],
+            f"Nonlinear wheelset ({track_text(results[0])}) vs Carter, V = {first.speed:g} m/s",
+            linear=(linear.time, linear.lateral), linear_label=carter_label(linear_wheelset or results[0].wheelset))
+    return files

@@ -34,7 +34,7 @@ def plot_lateral_responses(path, curves, title: str, linear=None, linear_label: 
     linear : (time [s], y [m]) or None
         Carter's linear response of the same wheelset.
     linear_label : str
-        Its legend entry, saying which wheelset it is (:func:`railstab.dynamics.studies.carter_label`).
+        Its legend entry, saying which wheelset it is (:func:`railstab.analysis.studies.carter_label`).
     """
     fig, ax = plt.subplots(figsize=(8, 4.5), layout="constrained")
     if linear is not None:

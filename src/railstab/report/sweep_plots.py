@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from railstab.analysis.sweep_sensitivity import output_summary, sensitivities
+from railstab.analysis.sweep.sensitivity import output_summary, sensitivities
 from railstab.errors import RailstabInputError
 from railstab.io import check_output_path
 from railstab.report.plotting import new_figure, save_figure

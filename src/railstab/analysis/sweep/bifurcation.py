@@ -13,7 +13,7 @@ continuation runs (the ramp-down is that module's independent check).
 from __future__ import annotations
 
 from railstab.analysis.nonlinear_critical_speed import BifurcationSettings, bifurcation_diagram, bifurcation_inputs
-from railstab.analysis.sweep_evaluators import design_config
+from railstab.analysis.sweep.designs import design_config
 
 #: Wall time per orbit of the continuation [s] (measured: 74 orbits in 2.5 s on
 #: the 2-core development machine, Table 1 wheelset).

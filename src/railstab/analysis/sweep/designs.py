@@ -34,6 +34,7 @@ import numpy as np
 
 from railstab.errors import RailstabInputError
 from railstab.params import WHEELSET_FIELDS
+from railstab.params.config import config_from_dict
 from railstab.params.fields import resolve_name
 from railstab.params.limits import MEMORY_BUDGET, check_memory, read_input_text
 
@@ -478,3 +479,19 @@ def _items(params) -> list:
                 raise RailstabInputError("--param", text, f"NAME=SPEC with SPEC {_FORMS}")
             pairs.append((name, spec))
     return [(parameter_name(name), spec) for name, spec in pairs]
+
+
+def design_config(config_dict: dict, design: dict):
+    """The :class:`~railstab.params.Config` of one design (validated).
+
+    ``design`` keys are wheelset field names or ``table.field``.
+    """
+    data = {key: dict(value) if isinstance(value, dict) else value for key, value in config_dict.items()}
+    for name, value in design.items():
+        table, dot, key = name.rpartition(".")
+        data.setdefault(table if dot else "wheelset", {})[key] = _plain(value)
+    return config_from_dict(data, source="sweep design")
+
+
+def _plain(value):
+    return value.item() if isinstance(value, np.generic) else value

@@ -12,7 +12,7 @@ An analysis is either
 
 ``config_dict`` is :meth:`railstab.params.Config.to_dict` (plain data, cheap to
 send); ``design`` maps each varied parameter (wheelset field names, or
-``table.field`` for other tables) to its value; :func:`design_config` merges the
+``table.field`` for other tables) to its value; :func:`~railstab.analysis.sweep.designs.design_config` merges the
 two into a validated :class:`~railstab.params.Config`.  A design the analysis
 cannot handle (no critical speed, no contact solution...) gives NaN outputs and a
 ``status`` that says why; it does not stop the sweep.
@@ -32,8 +32,8 @@ from typing import Callable
 
 import numpy as np
 
+from railstab.analysis.sweep.designs import design_config
 from railstab.errors import RailstabInputError
-from railstab.params.config import config_from_dict
 
 #: Status of a design that was evaluated without trouble.
 STATUS_OK = "completed"
@@ -78,22 +78,6 @@ class Evaluator:
         numeric = [name for name in self.outputs if name != "status"]
         if value is not None and numeric and value not in numeric:
             raise RailstabInputError(option, value, f"an output column of {self.name}: {', '.join(numeric)}")
-
-
-def design_config(config_dict: dict, design: dict):
-    """The :class:`~railstab.params.Config` of one design (validated).
-
-    ``design`` keys are wheelset field names or ``table.field``.
-    """
-    data = {key: dict(value) if isinstance(value, dict) else value for key, value in config_dict.items()}
-    for name, value in design.items():
-        table, dot, key = name.rpartition(".")
-        data.setdefault(table if dot else "wheelset", {})[key] = _plain(value)
-    return config_from_dict(data, source="sweep design")
-
-
-def _plain(value):
-    return value.item() if isinstance(value, np.generic) else value
 
 
 def evaluate_rows(evaluate: Callable, config_dict: dict, columns: dict, outputs: tuple = ()) -> dict:
@@ -194,19 +178,21 @@ def per_design(evaluate: Callable, name: str, seconds: "float | Callable" = 1.0,
 
 _REGISTRY: dict[str, Evaluator] = {}
 
-#: Analyses built on other railstab packages: name -> ("module:evaluate",
-#: seconds per design as a number or "module:function" of the config dict,
-#: description, optional "module:check").  Resolved when first used, so a
-#: missing package only matters to the sweeps that need it.
+#: Analyses on the nonlinear models: name -> description.  Their modules (``evaluate``,
+#: ``seconds_per_design``, ``check``) are imported when first used, so that a linear
+#: sweep does not load the compiled kernels.
 PLUGINS = {
-    "nonlinear": ("railstab.analysis.sweep_nonlinear:evaluate", "railstab.analysis.sweep_nonlinear:seconds_per_design",
-                  "a time simulation of the nonlinear wheelset per design (railstab.dynamics)",
-                  "railstab.analysis.sweep_nonlinear:check"),
-    "bifurcation": ("railstab.analysis.sweep_bifurcation:evaluate",
-                    "railstab.analysis.sweep_bifurcation:seconds_per_design",
-                    "the nonlinear critical speed per design (bifurcation diagram by continuation)",
-                    "railstab.analysis.sweep_bifurcation:check"),
+    "nonlinear": "a time simulation of the nonlinear wheelset per design (railstab.dynamics)",
+    "bifurcation": "the nonlinear critical speed per design (bifurcation diagram by continuation)",
 }
+
+
+def _plugin_module(name: str):
+    if name == "nonlinear":
+        from railstab.analysis.sweep import nonlinear as module
+    else:
+        from railstab.analysis.sweep import bifurcation as module
+    return module
 
 
 def register_evaluator(evaluator: Evaluator) -> Evaluator:
@@ -235,11 +221,9 @@ def get_evaluator(name: str) -> Evaluator:
     if name in _REGISTRY:
         return _REGISTRY[name]
     if name in PLUGINS:
-        target, seconds, description, check = PLUGINS[name]
-        evaluate = _import_function(target, name)
-        seconds = _import_function(seconds, name) if isinstance(seconds, str) else seconds
-        check = _import_function(check, name) if check else None
-        return register_evaluator(per_design(evaluate, name, seconds, description, check))
+        module = _plugin_module(name)
+        return register_evaluator(per_design(module.evaluate, name, module.seconds_per_design, PLUGINS[name],
+                                             module.check))
     allowed = (f"one of {', '.join(available_analyses())}, or package.module:function for your own "
                "evaluate(config_dict, design) -> dict")
     if not _IMPORT_PATH.fullmatch(str(name)):

@@ -15,7 +15,7 @@ References
 
 from __future__ import annotations
 
-from railstab.analysis.sweep_evaluators import design_config
+from railstab.analysis.sweep.designs import design_config
 from railstab.dynamics.params import NonlinearParams, nonlinear_params_from_config
 from railstab.dynamics.simulation import simulate
 

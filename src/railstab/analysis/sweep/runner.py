@@ -1,9 +1,9 @@
 """Parameter studies: an analysis run over grids, lists or random samples of designs.
 
-:func:`run_sweep` evaluates one analysis (:mod:`~railstab.analysis.sweep_evaluators`)
-for every design of a :class:`~railstab.analysis.designs.DesignSpace`, batch by
+:func:`run_sweep` evaluates one analysis (:mod:`~railstab.analysis.sweep.evaluators`)
+for every design of a :class:`~railstab.analysis.sweep.designs.DesignSpace`, batch by
 batch.  Batch ``b`` holds designs ``b * batch_size ... (b + 1) * batch_size - 1``;
-its results are written as soon as it finishes (:mod:`~railstab.analysis.sweep_store`),
+its results are written as soon as it finishes (:mod:`~railstab.analysis.sweep.store`),
 so a sweep interrupted in any way resumes where it stopped and its result is the
 same, row for row, as an uninterrupted single-process run.
 
@@ -38,9 +38,9 @@ from pathlib import Path
 
 import numpy as np
 
-from railstab.analysis.designs import DesignSpace, GridAxis, design_space
-from railstab.analysis.sweep_evaluators import Evaluator, get_evaluator, run_batch, warm_up
-from railstab.analysis.sweep_store import (
+from railstab.analysis.sweep.designs import DesignSpace, GridAxis, design_space
+from railstab.analysis.sweep.evaluators import Evaluator, get_evaluator, run_batch, warm_up
+from railstab.analysis.sweep.store import (
     FORMATS,
     MANIFEST,
     check_output,
@@ -235,7 +235,7 @@ def run_sweep(config=None, params=(), *, designs_csv=None, samples=None, samplin
     config : Config, path or preset name, optional
         The fixed parameters (default: the paper's Table 1 wheelset).
     params : list of "name=spec" or dict {name: spec}
-        Varied parameters (:mod:`railstab.analysis.designs`): ``"yaw_stiffness=0.5e6:5e6:50"``,
+        Varied parameters (:mod:`railstab.analysis.sweep.designs`): ``"yaw_stiffness=0.5e6:5e6:50"``,
         ``"conicity=0.1,0.2"``, ``"conicity=truncnorm(0.15,0.02,0.05,0.3)"``, or arrays.
     designs_csv : path, optional
         A CSV table of designs (crossed with ``params``).
@@ -263,7 +263,7 @@ def run_sweep(config=None, params=(), *, designs_csv=None, samples=None, samplin
         Seconds the connection to a scheduler may take, the handshake included [s].
     security : distributed.security.Security, optional
         TLS credentials of a ``tls://`` scheduler
-        (:func:`railstab.analysis.sweep_dask.scheduler_security`; default: Dask's
+        (:func:`railstab.analysis.sweep.cluster.scheduler_security`; default: Dask's
         configuration ``distributed.comm.tls.*``).
     callback : callable, optional
         ``callback(batch, done, total)`` after each batch is written.
@@ -376,7 +376,7 @@ def _executor(plan, scheduler, workers, connect_timeout, security, stats):
 
         yield execute
         return
-    from railstab.analysis.sweep_dask import dask_client, run_on_dask, worker_threads
+    from railstab.analysis.sweep.cluster import dask_client, run_on_dask, worker_threads
 
     with dask_client(scheduler, workers, connect_timeout, security) as client:
         client.run(warm_up, plan.evaluator)  # import the analysis' modules on every worker
