@@ -1,8 +1,8 @@
 """The ``railstab`` command line: argument parsing and output only, no physics.
 
 Each command group lives in its own module of this package and registers its
-sub-commands through ``register(subparsers)``; :data:`COMMAND_MODULES` lists them
-in the order ``railstab --help`` shows them.  User input errors
+sub-commands through ``register(subparsers)``; :func:`build_parser` lists them in
+the order ``railstab --help`` shows them.  User input errors
 (:class:`railstab.RailstabInputError`) are printed as one line and exit with
 status 2, never with a traceback.
 """
@@ -10,23 +10,11 @@ status 2, never with a traceback.
 from __future__ import annotations
 
 import argparse
-import importlib
 import sys
 
 from railstab import __version__
+from railstab.cli import bifurcation, config_cmds, creep, linear, nonlinear, profile, report, sweep
 from railstab.errors import RailstabInputError
-
-#: Modules (in this package) that register sub-commands.
-COMMAND_MODULES = [
-    "railstab.cli.linear",
-    "railstab.cli.config_cmds",
-    "railstab.cli.report",
-    "railstab.cli.creep",
-    "railstab.cli.sweep",
-    "railstab.cli.profile",
-    "railstab.cli.bifurcation",
-    "railstab.cli.nonlinear",
-]
 
 EXIT_OK = 0
 EXIT_INPUT_ERROR = 2
@@ -46,8 +34,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"railstab {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for module_name in COMMAND_MODULES:
-        importlib.import_module(module_name).register(subparsers)
+    # the command modules, in the order ``railstab --help`` shows them
+    for module in (linear, config_cmds, report, creep, sweep, profile, bifurcation, nonlinear):
+        module.register(subparsers)
     return parser
 
 

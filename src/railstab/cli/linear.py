@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import importlib
 import math
 
 from railstab.analysis.linear_study import response_classification
+from railstab.cli import nonlinear as nonlinear_commands
 from railstab.cli.common import (
     SPEED_OPTION, add_config_arguments, add_out_argument, check_out, config_from_args, option_number, print_json,
     shown_folder, staged_out,
@@ -17,7 +17,7 @@ from railstab.params import ANALYSIS_FIELDS
 from railstab.params.limits import MAX_OUTPUT_SAMPLES, check_time_steps
 
 #: Modules that add sub-commands under ``railstab simulate`` via ``register_simulate``.
-SIMULATE_MODULES = ["railstab.cli.nonlinear"]
+SIMULATE_MODULES = [nonlinear_commands]
 
 
 def register(subparsers) -> None:
@@ -64,13 +64,7 @@ def register(subparsers) -> None:
     linear.add_argument("--method", choices=RESPONSE_METHODS, default="exact")
     add_out_argument(linear, "simulate linear")
     linear.set_defaults(func=run_simulate_linear)
-    for module_name in SIMULATE_MODULES:
-        try:
-            module = importlib.import_module(module_name)
-        except ModuleNotFoundError as exc:
-            if exc.name != module_name:
-                raise
-            continue
+    for module in SIMULATE_MODULES:
         module.register_simulate(simulate_sub)
 
 
