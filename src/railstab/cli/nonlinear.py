@@ -121,7 +121,7 @@ def _params(config, args, continue_on=()):
 
 
 def _simulate(config, params, args):
-    """The conical model, or with a ``[profiles]`` table the real profiles (railstab.dynamics.profiled)."""
+    """The conical model, or with a ``[profiles]`` table the real profiles (railstab.profiles.nonlinear)."""
     from railstab.main_job import announce_compilation
     from railstab.dynamics.kernel import run_steps
     from railstab.dynamics.simulation import simulate
@@ -187,7 +187,7 @@ def run_simulate_nonlinear(args) -> int:
 
 
 def _critical_speed(wheelset, params, args, stage) -> None:
-    """Linearised 3D critical speed vs Carter's (railstab.analysis.equivalence.cross_validation)."""
+    """Linearised 3D critical speed vs Carter's (railstab.dynamics.equivalence.cross_validation)."""
     from railstab.analysis.equivalence import cross_validation
 
     low, high = args.critical_speed

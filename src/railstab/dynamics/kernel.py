@@ -39,7 +39,7 @@ Flat-array layouts (slots named below): ``state`` (``ST_*``), ``model``
 wheel it belongs to, the rail it touches, its role (tread or flange part), the
 broad-phase window and the geometric first guess.  The conical model has four:
 left tread, left flank, right tread, right flank; a real profile has several
-pieces per wheel (:mod:`railstab.dynamics.profiled`).
+pieces per wheel (:mod:`railstab.profiles.nonlinear`).
 """
 
 from __future__ import annotations
