@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from railstab.contact.pair import ContactLaw, default_options
-from railstab.contact.profiles import Segment
+from railstab.contact.planar_curves import Segment
 from railstab.contact.surfaces import RevolutionSurface, circular_rail
 from railstab.dynamics import kernel as K
 from railstab.dynamics import outputs as O

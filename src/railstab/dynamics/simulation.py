@@ -41,7 +41,7 @@ from railstab.dynamics.contact_model import (
 from railstab.dynamics.metrics import response_metrics
 from railstab.dynamics.params import NonlinearParams
 from railstab.dynamics.rotation import matrix_from_yaw_roll_spin
-from railstab.dynamics.track import wheel_geometry
+from railstab.dynamics.wheel_geometry import wheel_geometry
 from railstab.errors import RailstabInputError, RunStatus
 
 #: Simulated time per compiled chunk between progress updates [s].
