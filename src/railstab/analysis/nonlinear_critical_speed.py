@@ -26,7 +26,8 @@ from railstab.analysis.bifurcation import (
 )
 from railstab.dynamics.carter_nonlinear import FLANGE_FIELDS, FlangedWheelset, FlangedWheelsetSystem
 from railstab.errors import RailstabInputError
-from railstab.params.fields import FieldSpec, resolve_name, validate_fields
+from railstab.params.base import ParameterSet
+from railstab.params.fields import FieldSpec, resolve_name
 from railstab.params.limits import check_memory
 
 #: Memory of one ramp-down speed: the speed, amplitude and decay ratio, and a final
@@ -55,7 +56,7 @@ SETTINGS_FIELDS: dict[str, FieldSpec] = {
 
 
 @dataclass(frozen=True)
-class BifurcationSettings:
+class BifurcationSettings(ParameterSet):
     """Speeds and numerics of the bifurcation analysis (``[bifurcation]`` table)."""
 
     speed_min: float = 40.0
@@ -67,8 +68,12 @@ class BifurcationSettings:
     max_amplitude: float = 0.015
     max_orbits: int = 120
 
+    TABLE = "bifurcation"
+    DESCRIPTION = "bifurcation settings"
+    FIELDS = SETTINGS_FIELDS
+
     def __post_init__(self):
-        validate_fields(self, SETTINGS_FIELDS, "bifurcation.")
+        self.check_fields()
         object.__setattr__(self, "max_orbits", int(self.max_orbits))
         if self.speed_max <= self.speed_min:
             raise RailstabInputError("bifurcation.speed_max", self.speed_max,

@@ -21,15 +21,15 @@ must exceed the paper's 10 mm initial offset so the run starts on the tread.
 
 from __future__ import annotations
 
-import dataclasses
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 from railstab.contact.kernels.layout import TANGENTIAL_GAP_RULES
 from railstab.creep.names import LAW_NAMES
 from railstab.errors import RailstabInputError
 from railstab.io import check_file_stem
-from railstab.params.fields import FieldSpec, resolve_name, validate_fields
+from railstab.params.base import ParameterSet
+from railstab.params.fields import FieldSpec
 from railstab.params.limits import MAX_OUTPUT_SAMPLES, check_time_steps
 
 # Plausibility limits: far beyond any wheelset, and finite, so that no value overflows
@@ -108,7 +108,7 @@ NONLINEAR_FIELDS: dict[str, FieldSpec] = {
 
 
 @dataclass(frozen=True)
-class NonlinearParams:
+class NonlinearParams(ParameterSet):
     """The nonlinear wheelset-on-rails model, SI units (paper §4.2, Table 2).
 
     Defaults are WS02: epsilon_N = epsilon_T = 1e8 N/m, V = 15 m/s, mu = 0.3,
@@ -209,8 +209,13 @@ class NonlinearParams:
     stop_on: tuple = STOPPABLE_EVENTS
     model: str = "WS02"
 
+    TABLE = "nonlinear"
+    DESCRIPTION = "nonlinear-model fields"
+    FIELDS = NONLINEAR_FIELDS
+    OTHER_FIELDS = ("stop_on", "model", "tangential_gap", "tangential_law", "creep_law", "creep_coefficients")
+
     def __post_init__(self):
-        validate_fields(self, NONLINEAR_FIELDS, "nonlinear.")
+        self.check_fields()
         object.__setattr__(self, "stop_on", _check_events(self.stop_on))
         for key, allowed in (("tangential_gap", TANGENTIAL_GAP_UPDATES), ("tangential_law", TANGENTIAL_LAWS),
                              ("creep_coefficients", CREEP_COEFFICIENTS)):
@@ -234,35 +239,6 @@ class NonlinearParams:
     def n_steps(self) -> int:
         """Number of time steps of the run."""
         return int(math.ceil(self.duration / self.time_step - 1e-9))
-
-    def replace(self, **changes) -> "NonlinearParams":
-        """A copy with some fields changed (names or symbol aliases), validated."""
-        resolved = {_resolve(k): v for k, v in changes.items()}
-        return dataclasses.replace(self, **resolved)
-
-    def to_dict(self) -> dict:
-        out = {f.name: getattr(self, f.name) for f in fields(self)}
-        out["stop_on"] = list(self.stop_on)
-        return out
-
-    @classmethod
-    def from_dict(cls, data: dict, base: "NonlinearParams | None" = None) -> "NonlinearParams":
-        """Validate a ``[nonlinear]`` table; absent fields are taken from ``base``."""
-        if not isinstance(data, dict):
-            raise RailstabInputError("nonlinear", data, "a table of nonlinear-model fields")
-        return (base or cls()).replace(**data)
-
-
-_CHOICE_FIELDS = ("stop_on", "model", "tangential_gap", "tangential_law", "creep_law", "creep_coefficients")
-
-
-def _resolve(key: str) -> str:
-    if key in _CHOICE_FIELDS:
-        return key
-    return resolve_name(key, {**NONLINEAR_FIELDS, **_EXTRA_FIELDS}, "nonlinear.")
-
-
-_EXTRA_FIELDS = {name: FieldSpec(name, "", name, name) for name in _CHOICE_FIELDS}
 
 
 def _creep_law_name(name) -> str:

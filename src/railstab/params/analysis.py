@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 from railstab.errors import RailstabInputError
-from railstab.params.fields import FieldSpec, resolve_name, validate_fields
+from railstab.params.base import ParameterSet
+from railstab.params.fields import FieldSpec
 from railstab.params.limits import MAX_OUTPUT_SAMPLES, check_time_steps
 
 #: Most time responses of one analysis (each is a time simulation).
@@ -30,7 +30,7 @@ ANALYSIS_FIELDS: dict[str, FieldSpec] = {
 
 
 @dataclass(frozen=True)
-class AnalysisSettings:
+class AnalysisSettings(ParameterSet):
     """What ``railstab analyze`` computes.
 
     Attributes
@@ -61,8 +61,13 @@ class AnalysisSettings:
     duration: float = 5.0
     output_step: float = 0.001
 
+    TABLE = "analysis"
+    DESCRIPTION = "analysis settings"
+    FIELDS = ANALYSIS_FIELDS
+    OTHER_FIELDS = ("response_speeds",)
+
     def __post_init__(self):
-        validate_fields(self, ANALYSIS_FIELDS, "analysis.")
+        self.check_fields()
         object.__setattr__(self, "scan_points", int(self.scan_points))
         if self.speed_max <= self.speed_min:
             raise RailstabInputError("analysis.speed_max", self.speed_max, f"a speed > speed_min = {self.speed_min:g} m/s")
@@ -79,18 +84,3 @@ class AnalysisSettings:
             raise RailstabInputError("analysis.output_step", self.output_step, f"a step <= duration = {self.duration:g} s")
         check_time_steps("analysis.output_step", self.output_step, self.duration, self.output_step,
                          what="output samples", limit=MAX_OUTPUT_SAMPLES)
-
-    def to_dict(self) -> dict:
-        out = dataclasses.asdict(self)
-        out["response_speeds"] = list(self.response_speeds)
-        return out
-
-    @classmethod
-    def from_dict(cls, data: dict, base: "AnalysisSettings | None" = None) -> "AnalysisSettings":
-        """Build from a mapping (absent keys from ``base`` or the defaults)."""
-        if not isinstance(data, dict):
-            raise RailstabInputError("analysis", data, "a table of analysis settings")
-        specs = dict(ANALYSIS_FIELDS)
-        specs["response_speeds"] = FieldSpec("response_speeds", "m/s", "V", "")
-        changes = {resolve_name(k, specs, "analysis."): v for k, v in data.items()}
-        return dataclasses.replace(base or cls(), **changes)

@@ -6,12 +6,12 @@ see :data:`WHEELSET_FIELDS` or ``docs/nomenclature.md``.
 
 from __future__ import annotations
 
-import dataclasses
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 from railstab.errors import RailstabInputError
-from railstab.params.fields import FieldSpec, resolve_name, validate_fields
+from railstab.params.base import ParameterSet
+from railstab.params.fields import FieldSpec
 
 # Bounds: physical (> 0, >= 0) and plausibility limits that catch unit mistakes (a
 # radius in mm, a mass in tonnes) while admitting scaled roller-rig models.
@@ -55,7 +55,7 @@ WHEELSET_FIELDS: dict[str, FieldSpec] = {
 
 
 @dataclass(frozen=True)
-class WheelsetParams:
+class WheelsetParams(ParameterSet):
     """A wheelset on track, SI units (paper Table 1 and eqs. (14)-(15)).
 
     The defaults are the paper's Table 1 wheelset (Wickens 2005): the terms the
@@ -120,24 +120,19 @@ class WheelsetParams:
     cant: float = 0.0
     name: str = "table1"
 
+    TABLE = "wheelset"
+    DESCRIPTION = "wheelset fields"
+    FIELDS = WHEELSET_FIELDS
+    OTHER_FIELDS = ("name",)
+
     def __post_init__(self):
-        validate_fields(self, WHEELSET_FIELDS, "wheelset.")
+        self.check_fields()
         if not isinstance(self.name, str):
             raise RailstabInputError("wheelset.name", self.name, "a string")
 
-    def replace(self, **changes) -> "WheelsetParams":
-        """A copy with some fields changed (names or symbol aliases), validated."""
-        resolved = {
-            (k if k == "name" else resolve_name(k, WHEELSET_FIELDS, "wheelset.")): v
-            for k, v in changes.items()
-        }
-        return dataclasses.replace(self, **resolved)
-
     def to_dict(self) -> dict:
         """Plain dict of every field (name first)."""
-        out = {"name": self.name}
-        out.update({f.name: getattr(self, f.name) for f in fields(self) if f.name != "name"})
-        return out
+        return {"name": self.name, **super().to_dict()}
 
     @classmethod
     def from_dict(
@@ -148,18 +143,12 @@ class WheelsetParams:
         Without ``base`` every field must be present (a missing one is an input
         error); with ``base`` the absent fields are taken from it.
         """
-        if not isinstance(data, dict):
-            raise RailstabInputError(where.rstrip("."), data, "a table of wheelset fields")
-        changes = {}
-        for key, value in data.items():
-            name = "name" if key == "name" else resolve_name(key, WHEELSET_FIELDS, where)
-            changes[name] = value
-        if base is None:
-            missing = [key for key in WHEELSET_FIELDS if key not in changes]
+        if base is None and isinstance(data, dict):
+            given = {cls.field_name(key, where) for key in data}
+            missing = [key for key in WHEELSET_FIELDS if key not in given]
             if missing:
                 raise RailstabInputError(
                     f"{where}{missing[0]}", "<missing>",
                     "every wheelset field, or 'base = \"<preset>\"' to inherit the rest",
                 )
-            base = cls()
-        return dataclasses.replace(base, **changes)
+        return super().from_dict(data, base=base, where=where)

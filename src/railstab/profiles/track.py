@@ -9,7 +9,6 @@ inclined rail) are ``gauge`` apart; the wheels so that the backs of the flanges
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -17,7 +16,8 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from railstab.errors import RailstabInputError
-from railstab.params.fields import FieldSpec, validate_fields
+from railstab.params.base import ParameterSet
+from railstab.params.fields import FieldSpec
 from railstab.profiles.profile import Profile
 
 MM = 1e-3
@@ -45,7 +45,7 @@ TRACK_FIELDS: dict[str, FieldSpec] = {
 
 
 @dataclass(frozen=True)
-class WheelsetTrack:
+class WheelsetTrack(ParameterSet):
     """Wheel and rail profiles of a wheelset on straight track.
 
     Attributes
@@ -91,8 +91,12 @@ class WheelsetTrack:
     secondary_separation: float = 2.0 * MM
     rail_centre_spacing: float | None = None
 
+    TABLE = "profiles"
+    FIELDS = TRACK_FIELDS
+    OTHER_FIELDS = ("wheel", "rail", "wheel_right", "rail_right", "rail_centre_spacing")
+
     def __post_init__(self):
-        validate_fields(self, TRACK_FIELDS, "profiles.")
+        self.check_fields()
         for name in ("wheel", "wheel_right"):
             _check_kind(getattr(self, name), "wheel", name)
         for name in ("rail", "rail_right"):
@@ -100,10 +104,6 @@ class WheelsetTrack:
         if self.rail_centre_spacing is not None:
             spacing = FieldSpec("rail_centre_spacing", "m", "", "", lower=0.5, upper=2.5)
             object.__setattr__(self, "rail_centre_spacing", spacing.check(self.rail_centre_spacing, "profiles."))
-
-    def replace(self, **changes) -> "WheelsetTrack":
-        """A copy with some settings changed (validated)."""
-        return dataclasses.replace(self, **changes)
 
     @property
     def taping_half_spacing(self) -> float:

@@ -1,0 +1,75 @@
+"""The base of every parameter set: a frozen dataclass described by a field table.
+
+A parameter set names its TOML table and its numeric fields (:class:`FieldSpec`:
+unit, symbol, bounds, plausibility limits, description); this base then gives it
+validation, ``replace`` by field name or symbol, and the TOML round trip
+(``to_dict`` / ``from_dict``), so each set only states what is particular to it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import ClassVar
+
+from railstab.errors import RailstabInputError
+from railstab.params.fields import FieldSpec, resolve_name, validate_fields
+
+
+class ParameterSet:
+    """Mixin for a frozen dataclass of parameters with a field table.
+
+    Subclasses set the class attributes below and call :meth:`check_fields`
+    first in their ``__post_init__``.
+
+    Attributes
+    ----------
+    TABLE : str
+        The TOML table (``"wheelset"``), also the prefix of error messages.
+    DESCRIPTION : str
+        What the table holds, in words, for the error on a table that is not one.
+    FIELDS : dict of str to FieldSpec
+        The numeric fields, checked and converted to float.
+    OTHER_FIELDS : tuple of str
+        The fields that are not numbers (names, choices, lists); each set checks them.
+    """
+
+    TABLE: ClassVar[str] = ""
+    DESCRIPTION: ClassVar[str] = ""
+    FIELDS: ClassVar[dict[str, FieldSpec]] = {}
+    OTHER_FIELDS: ClassVar[tuple[str, ...]] = ()
+
+    def check_fields(self) -> None:
+        """Check every numeric field against its spec and store it as a float."""
+        validate_fields(self, self.FIELDS, f"{self.TABLE}.")
+
+    @classmethod
+    def field_name(cls, key: str, where: str | None = None) -> str:
+        """The field that ``key`` (a name or a symbol) names, or an input error with a suggestion."""
+        if key in cls.OTHER_FIELDS:
+            return key
+        known = {**cls.FIELDS, **dict.fromkeys(cls.OTHER_FIELDS)}
+        return resolve_name(key, known, f"{cls.TABLE}." if where is None else where)
+
+    def replace(self, **changes):
+        """A copy with some fields changed (names or symbol aliases), validated."""
+        return dataclasses.replace(self, **{self.field_name(k): v for k, v in changes.items()})
+
+    def to_dict(self) -> dict:
+        """Every field as a plain TOML value (tuples as lists), in declaration order."""
+        out = {}
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            out[f.name] = list(value) if isinstance(value, tuple) else value
+        return out
+
+    @classmethod
+    def from_dict(cls, data: dict, base=None, where: str | None = None):
+        """Build from a TOML table; absent fields are taken from ``base`` (or the defaults).
+
+        Unknown keys raise :class:`RailstabInputError` naming the closest known field.
+        """
+        if not isinstance(data, dict):
+            label = cls.TABLE if where is None else where.rstrip(".")
+            raise RailstabInputError(label, data, f"a table of {cls.DESCRIPTION}")
+        changes = {cls.field_name(k, where): v for k, v in data.items()}
+        return dataclasses.replace(base or cls(), **changes)
