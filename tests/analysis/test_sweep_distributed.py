@@ -153,7 +153,7 @@ def test_a_client_killed_mid_sweep_resumes_without_duplicates(cluster, tmp_path)
     out = tmp_path / "resumed.parquet"
     args = [sys.executable, "-m", "railstab", "sweep", "--set", "analysis.scan_points=1000",
             "--set", "analysis.speed_max=300", "--analysis", "critical-speed-brent", "--batch-size", "2",
-            "--scheduler", cluster.address, "--out", str(out), "--no-progress"]
+            "--scheduler", cluster.address, "--out", str(out), "--quiet"]
     for spec in SLOW_GRID:
         args += ["--param", spec]
     client = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
@@ -185,7 +185,7 @@ def test_an_unreachable_scheduler_fails_fast_with_exit_2(tmp_path):
     start = time.monotonic()
     done = subprocess.run([sys.executable, "-m", "railstab", "sweep", "--param", "conicity=0.1,0.2",
                            "--analysis", "critical-speed-brent", "--scheduler", address, "--connect-timeout", "2",
-                           "--out", str(tmp_path / "r"), "--no-progress"],
+                           "--out", str(tmp_path / "r"), "--quiet"],
                           capture_output=True, text=True, timeout=60)
     assert done.returncode == 2
     assert "could not connect within 2 s" in done.stderr and "Traceback" not in done.stderr
@@ -217,7 +217,7 @@ def test_a_scheduler_lost_mid_sweep_ends_with_a_message(tmp_path):
         out = tmp_path / "r"
         args = [sys.executable, "-m", "railstab", "sweep", "--set", "analysis.scan_points=1000",
                 "--analysis", "critical-speed-brent", "--batch-size", "1", "--scheduler", own.address,
-                "--out", str(out), "--no-progress", *sum((["--param", p] for p in SLOW_GRID), [])]
+                "--out", str(out), "--quiet", *sum((["--param", p] for p in SLOW_GRID), [])]
         client = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         _wait_for(lambda: len(list(out.glob("part-*"))) >= 2 or client.poll() is not None, STARTUP_TIMEOUT,
                   "two part files")

@@ -18,7 +18,7 @@ GRID = ["--param", "yaw_stiffness=1e6:4e6:3", "--param", "conicity=0.1,0.2"]
 @pytest.fixture
 def sweep_folder(tmp_path, capsys):
     out = tmp_path / "done.parquet"
-    assert main(["sweep", *GRID, "--out", str(out), "--no-progress", "--batch-size", "2"]) == 0
+    assert main(["sweep", *GRID, "--out", str(out), "--quiet", "--batch-size", "2"]) == 0
     capsys.readouterr()
     return out
 
@@ -26,7 +26,7 @@ def sweep_folder(tmp_path, capsys):
 def test_no_design_with_a_critical_speed_is_a_summary_not_a_crash(tmp_path, capsys):
     out = tmp_path / "none"
     assert main(["sweep", "--analysis", "critical-speed-brent", "--scheduler", "serial", "--param", "f11=0",
-                 "--param", "yaw_stiffness=1e6,2e6", "--out", str(out), "--no-progress"]) == 0
+                 "--param", "yaw_stiffness=1e6,2e6", "--out", str(out), "--quiet"]) == 0
     printed = capsys.readouterr().out
     assert "2 of 2 designs have no critical_speed_m_s (NaN)" in printed
     assert "2 design(s): NoCriticalSpeed" in printed
@@ -47,7 +47,7 @@ def test_an_analysis_without_numeric_outputs(tmp_path, monkeypatch, capsys, one_
     ''')
     out = tmp_path / "statuses"
     assert main(["sweep", "--analysis", analysis, "--scheduler", "serial", "--param", "conicity=0.1,0.2",
-                 "--out", str(out), "--no-progress", "--plots", str(tmp_path / "p")]) == 0
+                 "--out", str(out), "--quiet", "--plots", str(tmp_path / "p")]) == 0
     printed = capsys.readouterr().out
     assert "2 of 2 designs have no numeric output" in printed and "2 design(s): nothing to compute" in printed
     assert main(["sweep-plot", str(out)]) == EXIT_INPUT_ERROR
@@ -60,7 +60,7 @@ def test_an_analysis_that_returns_no_dict(tmp_path, monkeypatch, one_line_error)
             return 5
     ''')
     assert main(["sweep", "--analysis", analysis, "--scheduler", "serial", "--param", "conicity=0.1,0.2",
-                 "--out", str(tmp_path / "r"), "--no-progress"]) == EXIT_INPUT_ERROR
+                 "--out", str(tmp_path / "r"), "--quiet"]) == EXIT_INPUT_ERROR
     one_line_error("returning a dict", "int")
 
 
@@ -72,7 +72,7 @@ def test_an_analysis_that_returns_no_dict(tmp_path, monkeypatch, one_line_error)
 ])
 def test_bad_analysis_names(tmp_path, analysis, words, one_line_error):
     out = tmp_path / "r"
-    assert main(["sweep", *GRID, "--analysis", analysis, "--out", str(out), "--no-progress"]) == EXIT_INPUT_ERROR
+    assert main(["sweep", *GRID, "--analysis", analysis, "--out", str(out), "--quiet"]) == EXIT_INPUT_ERROR
     one_line_error("--analysis", words)
     assert not out.exists()
 
@@ -81,7 +81,7 @@ def test_bad_analysis_names(tmp_path, analysis, words, one_line_error):
 def test_plots_into_a_file_fails_before_the_sweep(tmp_path, plots, one_line_error):
     (tmp_path / "a_file").write_text("x")
     out = tmp_path / "r"
-    assert main(["sweep", *GRID, "--out", str(out), "--no-progress", "--plots", str(tmp_path / plots)]) \
+    assert main(["sweep", *GRID, "--out", str(out), "--quiet", "--plots", str(tmp_path / plots)]) \
         == EXIT_INPUT_ERROR
     one_line_error("--plots", "is a file")
     assert not out.exists()
@@ -90,7 +90,7 @@ def test_plots_into_a_file_fails_before_the_sweep(tmp_path, plots, one_line_erro
 @pytest.mark.parametrize("name, why", [("nul\0byte", "NUL"), ("x" * 300, "255 bytes")])
 def test_plots_named_impossibly_fails_before_the_sweep(tmp_path, name, why, one_line_error):
     out = tmp_path / "r"
-    assert main(["sweep", *GRID, "--out", str(out), "--no-progress", "--plots", str(tmp_path / name)]) \
+    assert main(["sweep", *GRID, "--out", str(out), "--quiet", "--plots", str(tmp_path / name)]) \
         == EXIT_INPUT_ERROR
     one_line_error("--plots", why)
     assert not out.exists()
@@ -98,7 +98,7 @@ def test_plots_named_impossibly_fails_before_the_sweep(tmp_path, name, why, one_
 
 def test_an_unknown_value_fails_before_the_sweep(tmp_path, one_line_error):
     out = tmp_path / "r"
-    assert main(["sweep", *GRID, "--out", str(out), "--no-progress", "--value", "nope"]) == EXIT_INPUT_ERROR
+    assert main(["sweep", *GRID, "--out", str(out), "--quiet", "--value", "nope"]) == EXIT_INPUT_ERROR
     one_line_error("--value", "critical_speed_m_s")
     assert not out.exists()
 
@@ -125,10 +125,10 @@ def test_a_damaged_manifest(sweep_folder, damage, one_line_error):
     manifest.write_text(damage(_manifest(sweep_folder)))
     assert main(["sweep-plot", str(sweep_folder)]) == EXIT_INPUT_ERROR
     one_line_error("_manifest.json")
-    assert main(["sweep", *GRID, "--out", str(sweep_folder), "--no-progress", "--batch-size", "2"]) \
+    assert main(["sweep", *GRID, "--out", str(sweep_folder), "--quiet", "--batch-size", "2"]) \
         == EXIT_INPUT_ERROR
     one_line_error("--overwrite")
-    assert main(["sweep", *GRID, "--out", str(sweep_folder), "--no-progress", "--batch-size", "2",
+    assert main(["sweep", *GRID, "--out", str(sweep_folder), "--quiet", "--batch-size", "2",
                  "--overwrite"]) == 0
 
 
@@ -167,7 +167,7 @@ def test_sweep_plot_into_a_file(sweep_folder, tmp_path, one_line_error):
 
 def test_overwrite_refuses_foreign_files_before_computing(sweep_folder, one_line_error):
     (sweep_folder / "notes.txt").write_text("mine")
-    assert main(["sweep", "--param", "conicity=0.1,0.3", "--out", str(sweep_folder), "--no-progress",
+    assert main(["sweep", "--param", "conicity=0.1,0.3", "--out", str(sweep_folder), "--quiet",
                  "--overwrite"]) == EXIT_INPUT_ERROR
     one_line_error("holds others")
     assert (sweep_folder / "_manifest.json").exists() and (sweep_folder / "notes.txt").exists()
@@ -196,18 +196,18 @@ def test_tls_options(tmp_path, monkeypatch, args, words, one_line_error):
     (tmp_path / "not_a.pem").write_text("not a certificate")
     out = tmp_path / "r"
     assert main(["sweep", "--param", "conicity=0.1,0.2", "--analysis", "critical-speed-brent", *args,
-                 "--connect-timeout", "1", "--out", str(out), "--no-progress"]) == EXIT_INPUT_ERROR
+                 "--connect-timeout", "1", "--out", str(out), "--quiet"]) == EXIT_INPUT_ERROR
     one_line_error(words)
     assert not out.exists()
 
 
 def test_the_rate_is_stated_apart_from_the_set_up(tmp_path, capsys):
     out = tmp_path / "rate"
-    assert main(["sweep", *GRID, "--out", str(out), "--no-progress", "--json"]) == 0
+    assert main(["sweep", *GRID, "--out", str(out), "--quiet", "--json"]) == 0
     stats = json.loads(capsys.readouterr().out)["stats"]
     assert 0 < stats["setup_seconds"] < stats["wall_seconds"]
     running = stats["wall_seconds"] - stats["setup_seconds"]
     assert stats["designs_per_second"] == pytest.approx(stats["designs"] / running)
-    assert main(["sweep", *GRID, "--out", str(out), "--no-progress"]) == 0  # resumed: nothing computed
+    assert main(["sweep", *GRID, "--out", str(out), "--quiet"]) == 0  # resumed: nothing computed
     printed = capsys.readouterr().out
     assert "s set-up (imports, output folder; once per run)" in printed and "designs/s" not in printed

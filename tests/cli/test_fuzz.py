@@ -273,7 +273,7 @@ def test_simulate_linear_options(speed, duration, dt, y0, out):
     box = Sandbox()
     try:
         (box.work / "existing-file").write_text("a user's own file\n")
-        box.run(["simulate", "linear", "--speed", speed, "--duration", duration, "--dt", dt,
+        box.run(["simulate", "linear", "--speed", speed, "--duration", duration, "--output-step", dt,
                  "--y0", y0, "--out", out], out=out)
     finally:
         box.close()
@@ -314,7 +314,7 @@ def test_profile_files(csv):
 def test_sweep_specs(params, analysis, samples):
     box = Sandbox()
     try:
-        argv = ["sweep", "--analysis", analysis, "--out", "sweep", "--no-progress"]
+        argv = ["sweep", "--analysis", analysis, "--out", "sweep", "--quiet"]
         for spec in params:
             argv += ["--param", spec]
         if samples is not None:

@@ -20,10 +20,19 @@ def test_report_command_writes_report_html(linear_folder, tmp_path, capsys):
     assert html.startswith("<!DOCTYPE html>") and 'id="critical-speed"' in html
 
 
-def test_report_command_output_option(linear_folder, tmp_path):
+def test_report_command_out_option_writes_a_copy(linear_folder, tmp_path):
+    before = (linear_folder / "report.html").stat().st_mtime_ns
+    assert main(["report", str(linear_folder), "--out", str(tmp_path / "elsewhere")]) == 0
+    assert (tmp_path / "elsewhere" / "report.html").read_text().startswith("<!DOCTYPE html>")
+    assert (linear_folder / "report.html").stat().st_mtime_ns == before
+
+
+def test_report_command_output_file_still_works_with_a_note(linear_folder, tmp_path, capsys):
     target = tmp_path / "elsewhere" / "acceptance.html"
     assert main(["report", str(linear_folder), "--output", str(target)]) == 0
     assert target.read_text().startswith("<!DOCTYPE html>")
+    captured = capsys.readouterr()
+    assert "deprecated" in captured.err and "deprecated" not in captured.out
 
 
 def test_report_command_accepts_the_results_json_path(linear_folder, tmp_path):

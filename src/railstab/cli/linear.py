@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import importlib
 import math
 
@@ -59,9 +60,15 @@ def register(subparsers) -> None:
                         type=option_number("--y0", spec=ANALYSIS_FIELDS["initial_lateral_offset"]))
     linear.add_argument("--duration", default="5", help="duration [s] (default 5)",
                         type=option_number("--duration", spec=ANALYSIS_FIELDS["duration"]))
-    linear.add_argument("--dt", default="0.001", help="output time step [s] (default 0.001)",
-                        type=option_number("--dt", spec=ANALYSIS_FIELDS["output_step"]))
+    output_step = option_number("--output-step", spec=ANALYSIS_FIELDS["output_step"])
+    linear.add_argument("--output-step", default="0.001", type=output_step,
+                        help="sampling interval of the written response [s] (default 0.001; the exact "
+                             "response has no integration step)")
+    # --dt names the integration step in every other command; here it was the output step.
+    linear.add_argument("--dt", dest="output_step", type=output_step, help=argparse.SUPPRESS)
     linear.add_argument("--method", choices=RESPONSE_METHODS, default="exact")
+    linear.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
+    linear.add_argument("--quiet", action="store_true", help="no summary line")
     add_out_argument(linear, "simulate linear")
     linear.set_defaults(func=run_simulate_linear)
     for module_name in SIMULATE_MODULES:
@@ -124,8 +131,8 @@ def run_eigen(args) -> int:
 
 def run_simulate_linear(args) -> int:
     config = config_from_args(args)
-    speed, duration, step, y0 = args.speed, args.duration, args.dt, args.y0
-    check_time_steps("--dt", step, duration, step, what="output samples", limit=MAX_OUTPUT_SAMPLES)
+    speed, duration, step, y0 = args.speed, args.duration, args.output_step, args.y0
+    check_time_steps("--output-step", step, duration, step, what="output samples", limit=MAX_OUTPUT_SAMPLES)
     check_out(args)
     response = linear_response(config.wheelset, speed, x0=[y0, 0, 0, 0], duration=duration, step=step,
                                method=args.method)
@@ -139,11 +146,15 @@ def run_simulate_linear(args) -> int:
     with staged_out(args) as stage:
         write_csv_atomic(stage / f"{stem}.csv", response.columns())
         save_figure(response_figure(response, classification), stage / f"{stem}.png")
-        write_json_atomic(stage / f"{stem}.json", {
+        summary = {
             "speed_m_s": speed, "method": args.method, "classification": classification,
             "max_real_part_1_s": eig.max_real_part, "y0_m": y0, "duration_s": duration,
             "final_lateral_m": float(response.lateral[-1]),
-        })
-    print(f"V = {speed:g} m/s ({classification}): y({duration:g} s) = {response.lateral[-1] * 1e3:+.4f} mm; "
-          f"wrote {shown_folder(args.out)}{stem}.csv, .png, .json")
+        }
+        write_json_atomic(stage / f"{stem}.json", summary)
+    if args.json:
+        print_json(summary)
+    elif not args.quiet:
+        print(f"V = {speed:g} m/s ({classification}): y({duration:g} s) = {response.lateral[-1] * 1e3:+.4f} mm; "
+              f"wrote {shown_folder(args.out)}{stem}.csv, .png, .json")
     return 0

@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import argparse
+import sys
+from pathlib import Path
+
 from railstab.io import output_file
 
 
@@ -10,18 +14,28 @@ def register(subparsers) -> None:
         "report", help="rebuild the self-contained report.html of a results folder (results.json, config.toml, "
         "CSV, figures)")
     report.add_argument("results_dir", metavar="RESULTS_DIR", help="a folder written by `railstab analyze`")
-    report.add_argument("--output", default=None, metavar="FILE",
-                        help="where to write the report (default RESULTS_DIR/report.html, replaced in place: "
+    report.add_argument("--out", default=None, metavar="DIR",
+                        help="write DIR/report.html, a copy (default RESULTS_DIR/report.html, replaced in place: "
                              "the one file of a results folder that is updated, not the whole folder)")
+    # The former spelling, a file name, kept for one release.
+    report.add_argument("--output", default=None, metavar="FILE", help=argparse.SUPPRESS)
+    report.add_argument("--quiet", action="store_true", help="no summary line")
     report.set_defaults(func=run_report)
 
 
 def run_report(args) -> int:
     from railstab.report.html import REPORT_NAME, folder_path, write_report  # matplotlib: only here
 
-    option, path = ("--output", args.output) if args.output else ("RESULTS_DIR", folder_path(args.results_dir)
-                                                                  / REPORT_NAME)
+    if args.output:
+        print("railstab report: --output FILE is deprecated; use --out DIR (writes DIR/report.html)",
+              file=sys.stderr)
+        option, path = "--output", Path(args.output)
+    elif args.out:
+        option, path = "--out", Path(args.out) / REPORT_NAME
+    else:
+        option, path = "RESULTS_DIR", folder_path(args.results_dir) / REPORT_NAME
     with output_file(path, option):
-        written = write_report(args.results_dir, args.output)
-    print(f"railstab report: wrote {written}")
+        written = write_report(args.results_dir, path)
+    if not args.quiet:
+        print(f"railstab report: wrote {written}")
     return 0

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import math
 
 from railstab.analysis.designs import DISTRIBUTIONS, SAMPLING_METHODS
@@ -59,7 +60,8 @@ def register(subparsers) -> None:
     tls.add_argument("--tls-cert", metavar="PEM", help="this client's certificate")
     tls.add_argument("--tls-key", metavar="PEM", help="this client's private key")
     sweep.add_argument("--overwrite", action="store_true", help="replace the sweep found in --out")
-    sweep.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+    sweep.add_argument("--no-progress", dest="quiet", action="store_true", help=argparse.SUPPRESS)
     sweep.add_argument("--plots", metavar="DIR", help="write figures (stability map / histogram / sensitivities)")
     sweep.add_argument("--value", default=None, help="output column of the figures (default: the first output)")
     sweep.add_argument("--json", action="store_true", help="print the summary as JSON")
@@ -103,7 +105,7 @@ def run_sweep_command(args) -> int:
             config, args.params, designs_csv=args.designs, samples=args.samples,
             sampling=args.sampling, seed=args.seed, analysis=args.analysis, out=args.out, format=args.format,
             scheduler=args.scheduler, workers=args.workers, batch_size=args.batch_size, overwrite=args.overwrite,
-            progress=not args.no_progress, connect_timeout=args.connect_timeout,
+            progress=not args.quiet, connect_timeout=args.connect_timeout,
             security=_security(args), callback=callback, load=False)
     except KeyboardInterrupt:
         if progress["total"]:

@@ -1,0 +1,52 @@
+"""One CLI grammar: --json prints valid JSON, --quiet is accepted, the old spellings still work."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from railstab.cli import main
+
+
+def _simulate_linear(tmp_path, *options):
+    return main(["simulate", "linear", "--speed", "30", "--duration", "0.5", "--out", str(tmp_path / "out"),
+                 *options])
+
+
+def test_simulate_linear_json_is_the_written_summary(tmp_path, capsys):
+    assert _simulate_linear(tmp_path, "--json") == 0
+    printed = json.loads(capsys.readouterr().out)
+    written = json.loads((tmp_path / "out" / "response_V30.json").read_text())
+    assert printed == written
+    assert printed["speed_m_s"] == 30.0 and printed["duration_s"] == 0.5
+
+
+def test_simulate_linear_quiet_prints_nothing(tmp_path, capsys):
+    assert _simulate_linear(tmp_path, "--quiet") == 0
+    assert capsys.readouterr().out == ""
+
+
+@pytest.mark.parametrize("option", ["--output-step", "--dt"])
+def test_simulate_linear_output_step_and_its_old_spelling(tmp_path, option):
+    assert _simulate_linear(tmp_path, option, "0.01") == 0
+    csv = next((tmp_path / "out").glob("*.csv")).read_text().splitlines()
+    assert len(csv) == 1 + 51  # header and t = 0, 0.01, ..., 0.5 s
+
+
+@pytest.mark.parametrize("option", ["--quiet", "--no-progress"])
+def test_sweep_quiet_and_its_old_spelling(tmp_path, capsys, option):
+    argv = ["sweep", "--param", "conicity=0.1,0.2", "--out", str(tmp_path / "s"), option, "--json"]
+    assert main(argv) == 0
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)["stats"]["designs"] == 2
+    assert captured.err == ""
+
+
+def test_help_shows_the_new_spellings_only(capsys):
+    assert main(["simulate", "linear", "--help"]) == 0
+    text = capsys.readouterr().out
+    assert "--output-step" in text and "--dt" not in text
+    assert main(["sweep", "--help"]) == 0
+    text = capsys.readouterr().out
+    assert "--quiet" in text and "--no-progress" not in text
