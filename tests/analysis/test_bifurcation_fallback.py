@@ -262,7 +262,7 @@ def test_complete_branch_is_not_a_bound(elastic_result):
 def test_cli_prints_the_upper_bound(tmp_path, capsys):
     from railstab.cli import main
 
-    code = main(["bifurcation", "--speeds", "45:85:1", "--method", "continuation", "--set",
+    code = main(["bifurcation", "--speeds", "45:85:step=1", "--method", "continuation", "--set",
                  "bifurcation.max_orbits=12", "--out", str(tmp_path), "--quiet"])
     out = capsys.readouterr().out
     assert code == 0

@@ -71,7 +71,7 @@ def test_fold_converges_with_time_step():
 
 
 def test_cli_writes_outputs(tmp_path, capsys):
-    code = main(["bifurcation", "--speeds", "50:80:2", "--method", "continuation", "--out", str(tmp_path), "--json"])
+    code = main(["bifurcation", "--speeds", "50:80:step=2", "--method", "continuation", "--out", str(tmp_path), "--json"])
     out = capsys.readouterr().out
     assert code == 0
     summary = json.loads(out)
@@ -86,7 +86,7 @@ def test_cli_writes_outputs(tmp_path, capsys):
 @pytest.mark.parametrize("argv, field", [
     (["bifurcation", "--speeds", "80:50:1"], "--speeds"),
     (["bifurcation", "--speeds", "a:b"], "--speeds"),
-    (["bifurcation", "--speeds", "10:30:1"], "speeds"),  # no Hopf point in range
+    (["bifurcation", "--speeds", "10:30:step=1"], "speeds"),  # no Hopf point in range
     (["bifurcation", "--set", "bifurcation.friction=-1"], "friction"),
 ])
 def test_cli_bad_input(tmp_path, capsys, argv, field):

@@ -170,7 +170,7 @@ def test_help_and_version_still_exit_0(capsys):
     (["sweep", "--param", "k_psi=1e6:2e6:100000", "--param", "f11=1e6:2e6:100000"], "--param", "224 GiB"),
     (["sweep", "--param", "conicity=uniform(0.1,0.2)", "--samples", "1e10", "--sampling", "lhs"],
      "--samples", "1e+10 samples x 24 B = 224 GiB"),
-    (["bifurcation", "--speeds", "40:90:1e-9"], "--speeds", "0.001 <= STEP"),
+    (["bifurcation", "--speeds", "40:90:step=1e-9"], "--speeds", "0.001 <= STEP"),
     (["profile", "contact-geometry", "--step", "1e-12"], "--step", ">= 1e-06"),
 ])
 def test_sizes_are_refused_with_the_figure(tmp_path, capsys, no_work, argv, named, figure):

@@ -4,7 +4,8 @@ A design is one value for each varied parameter.  A :class:`DesignSpace` is the
 Cartesian product of *factors*, each a block of designs of its own:
 
 - a grid axis ``name=a:b:n`` (n points from a to b; ``a:b:n:log`` spaced
-  geometrically), a list ``name=v1,v2,...`` or a single value ``name=v``;
+  geometrically; ``a:b:step=s`` in steps of s), a list ``name=v1,v2,...`` or a
+  single value ``name=v``;
 - a table of designs read from a CSV file (one column per parameter);
 - random designs: every ``name=normal(mean,std)``, ``uniform(low,high)``,
   ``lognormal(median,sigma)`` or ``truncnorm(mean,std,low,high)`` parameter is
@@ -36,6 +37,7 @@ from railstab.errors import RailstabInputError
 from railstab.params import WHEELSET_FIELDS
 from railstab.params.fields import resolve_name
 from railstab.params.limits import MEMORY_BUDGET, check_memory, read_input_text
+from railstab.params.ranges import RANGE_FORMS, parse_range
 
 SAMPLING_METHODS = ("monte-carlo", "lhs")
 
@@ -56,7 +58,7 @@ OUTSIDE_PROBABILITY = 1e-12
 #: so that any slice of a Monte Carlo sample is reproducible on its own.
 RANDOM_BLOCK = 65536
 
-_FORMS = ("a:b:n (n points from a to b), a:b:n:log, v1,v2,... , a single value, or "
+_FORMS = (f"{RANGE_FORMS}, v1,v2,... , a single value, or "
           + ", ".join(f"{k}({','.join(v[0])})" for k, v in DISTRIBUTIONS.items()))
 
 
@@ -129,34 +131,22 @@ class GridAxis:
 
 
 def parse_grid(name: str, text: str, budget: int = MEMORY_BUDGET) -> GridAxis:
-    """A grid axis from ``a:b:n[:log]``, ``v1,v2,...`` or ``v``; its values may take ``budget`` bytes.
+    """A grid axis from a range (:func:`~railstab.params.ranges.parse_range`), ``v1,v2,...`` or ``v``.
+
+    Its values may take ``budget`` bytes.
 
     Raises
     ------
     RailstabInputError
-        n < 1 or not an integer, b < a, n = 1 with b != a, non-positive ends of a
-        log grid, or a value the field does not allow.
+        A range that :func:`~railstab.params.ranges.parse_range` refuses, too many
+        values, or a value the field does not allow.
     """
     where = f"--param {name}"
     text = text.strip()
     if ":" in text:
-        parts = text.split(":")
-        log = len(parts) == 4 and parts[3].strip() == "log"
-        if len(parts) not in (3, 4) or (len(parts) == 4 and not log):
-            raise RailstabInputError(where, text, "a:b:n or a:b:n:log, e.g. 0.5e6:5e6:50")
-        start, stop = (_number(p, where) for p in parts[:2])
-        count = _number(parts[2], where)
-        if count < 1 or count != int(count):
-            raise RailstabInputError(where, text, "a:b:n with an integer number of points n >= 1")
-        if stop < start:
-            raise RailstabInputError(where, text, f"a:b:n with b >= a (here b = {stop:g} < a = {start:g})")
-        if int(count) == 1 and stop != start:
-            raise RailstabInputError(where, text, "a:b:n with n >= 2 when b != a (or a single value)")
-        if log and start <= 0:
-            raise RailstabInputError(where, text, "a:b:n:log with a > 0")
-        check_memory(where, text, count, 8, "grid values", budget)
-        space = np.geomspace if log else np.linspace
-        values = space(start, stop, int(count)) if int(count) > 1 else np.array([start])
+        grid = parse_range(text, where, number=_number)
+        check_memory(where, text, grid.count, 8, "grid values", budget)
+        values = grid.values()
     else:
         values = np.array([_number(p, where) for p in text.split(",")])
     return GridAxis(name, check_values(name, values, where), text)

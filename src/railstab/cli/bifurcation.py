@@ -11,6 +11,7 @@ from railstab.cli.common import (
 )
 from railstab.creep.names import LAW_NAMES
 from railstab.errors import RailstabInputError
+from railstab.params.ranges import parse_range
 
 
 def register(subparsers) -> None:
@@ -18,8 +19,9 @@ def register(subparsers) -> None:
         "bifurcation",
         help="nonlinear critical speed: hunting cycles vs speed (continuation + ramp-down)")
     add_config_arguments(parser)
-    parser.add_argument("--speeds", default=None, metavar="MIN:MAX:STEP", type=option_type(parse_speeds, "--speeds"),
-                        help="speed range and ramp-down step [m/s] (default 40:90:1, or the [bifurcation] table)")
+    parser.add_argument("--speeds", default=None, metavar="MIN:MAX:N", type=option_type(parse_speeds, "--speeds"),
+                        help="speed range [m/s] and its N ramp-down speeds, or MIN:MAX:step=STEP "
+                             "(default 40:90:step=1, or the [bifurcation] table)")
     parser.add_argument("--method", choices=("both", "continuation"), default="both",
                         help="'both' (default): continuation and the ramp-down check; 'continuation' alone")
     parser.add_argument("--creep-law", choices=sorted(LAW_NAMES), default=None, help="creep law (default SHE)")
@@ -30,18 +32,24 @@ def register(subparsers) -> None:
 
 
 def parse_speeds(text: str) -> tuple[float, float, float]:
-    """'MIN:MAX:STEP' [m/s] -> floats, or an input error naming --speeds."""
+    """'MIN:MAX:N' or 'MIN:MAX:step=STEP' [m/s] -> (MIN, MAX, STEP), or an input error naming --speeds.
+
+    At least three speeds: a count of one or two is most likely a step written
+    in the form where the third number is a step.
+    """
     from railstab.analysis.nonlinear_critical_speed import SETTINGS_FIELDS  # numba, scipy: not at start-up
 
     specs = [SETTINGS_FIELDS[name] for name in ("speed_min", "speed_max", "speed_step")]
-    allowed = (f"MIN:MAX:STEP in m/s, e.g. 40:90:1, with 0 < MIN < MAX <= {specs[1].upper:g} and "
-               f"{specs[2].lower:g} <= STEP <= MAX - MIN, STEP <= {specs[2].upper:g}")
-    parts = text.split(":")
+    allowed = (f"MIN:MAX:N (N >= 3 speeds) or MIN:MAX:step=STEP in m/s, e.g. 40:90:51 or 40:90:step=1, with "
+               f"0 < MIN < MAX <= {specs[1].upper:g} and {specs[2].lower:g} <= STEP <= MAX - MIN, "
+               f"STEP <= {specs[2].upper:g}")
     try:
-        low, high, step = (spec.check(part) for spec, part in zip(specs, parts, strict=True))
-    except (RailstabInputError, ValueError):  # a bad number, or not three of them
+        speeds = parse_range(text, "--speeds")
+        low, high, step = (spec.check(value) for spec, value in zip(specs, (speeds.start, speeds.stop,
+                                                                            speeds.spacing), strict=True))
+    except RailstabInputError:
         raise RailstabInputError("--speeds", text, allowed) from None
-    if not (low < high and step <= high - low):
+    if speeds.log or (speeds.step is None and speeds.count < 3) or not (low < high and step <= high - low):
         raise RailstabInputError("--speeds", text, allowed)
     return low, high, step
 

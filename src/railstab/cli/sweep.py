@@ -16,7 +16,7 @@ from railstab.io import check_output_path
 _MAX_COUNT = 10**12
 
 _PARAM_HELP = ("a varied parameter, repeatable: NAME=a:b:n (n points from a to b; a:b:n:log for "
-               "geometric spacing), NAME=v1,v2,..., or a distribution for random designs: "
+               "geometric spacing; a:b:step=s for steps of s), NAME=v1,v2,..., or a distribution for random designs: "
                + ", ".join(f"{k}({','.join(v[0])})" for k, v in DISTRIBUTIONS.items())
                + ". NAME is a [wheelset] field or symbol (yaw_stiffness, k_psi) or table.field "
                "(nonlinear.speed)")
