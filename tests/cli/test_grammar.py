@@ -50,3 +50,42 @@ def test_help_shows_the_new_spellings_only(capsys):
     assert main(["sweep", "--help"]) == 0
     text = capsys.readouterr().out
     assert "--quiet" in text and "--no-progress" not in text
+
+
+def _json_of(argv, capsys) -> dict:
+    """Run ``argv`` with --json; its stdout must be one JSON document and nothing else."""
+    assert main([*argv, "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_every_linear_command_prints_json(tmp_path, capsys):
+    assert _json_of(["critical-speed"], capsys)["critical_speed_m_s"] == pytest.approx(74.26, abs=0.01)
+    assert _json_of(["eigen", "--speed", "30"], capsys)["speed_m_s"] == 30.0
+    creep = _json_of(["creep-curve", "--law", "polach", "--points", "5", "--out", str(tmp_path / "creep")], capsys)
+    assert creep == json.loads((tmp_path / "creep" / "summary.json").read_text())
+    analysis = _json_of(["analyze", "--skip-nonlinear", "--no-figures", "--quiet", "--out", str(tmp_path / "a")],
+                        capsys)
+    written = json.loads((tmp_path / "a" / "results.json").read_text())["linear"]
+    assert analysis["linear"]["critical_speed"] == written["critical_speed"]
+
+
+def test_nonlinear_commands_print_json(tmp_path, capsys):
+    run = _json_of(["simulate", "nonlinear", "--model", "WS02", "--duration", "0.02", "--dt", "4e-4",
+                    "--out", str(tmp_path / "nl"), "--no-parquet"], capsys)
+    assert [r["model"] for r in run["runs"]] == ["WS02"]
+    calibration = _json_of(["calibrate", "--duration", "0.04", "--dt", "4e-4", "--bounds", "1e6", "1e8",
+                            "--scan-points", "3", "--out", str(tmp_path / "cal"), "--no-parquet"], capsys)
+    assert calibration == json.loads((tmp_path / "cal" / "calibration.json").read_text())
+
+
+@pytest.mark.parametrize("argv", [
+    ["critical-speed"],
+    ["eigen", "--speed", "30"],
+    ["creep-curve", "--points", "5", "--out", "{tmp}/creep"],
+    ["config", "check", "table1"],
+    ["profile", "conicity", "--out", "{tmp}/conicity"],
+])
+def test_quiet_is_accepted_and_prints_nothing(tmp_path, capsys, argv):
+    argv = [a.format(tmp=tmp_path) for a in argv]
+    assert main([*argv, "--quiet"]) == 0
+    assert capsys.readouterr().out == ""

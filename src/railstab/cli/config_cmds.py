@@ -21,6 +21,7 @@ def register(subparsers) -> None:
     show.set_defaults(func=run_show)
     check = config_sub.add_parser("check", help="validate a config file and report problems")
     add_config_arguments(check)
+    check.add_argument("--quiet", action="store_true", help="no line for a valid config (the exit status says it)")
     check.set_defaults(func=run_check)
 
 
@@ -39,5 +40,6 @@ def run_show(args) -> int:
 
 def run_check(args) -> int:
     config = config_from_args(args)
-    print(f"{config.source}: valid (sha256 {config.sha256()[:12]})")
+    if not args.quiet:
+        print(f"{config.source}: valid (sha256 {config.sha256()[:12]})")
     return 0

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from railstab.cli.common import add_out_argument, check_out, option_number, option_radius, shown_folder, staged_out
+from railstab.cli.common import (
+    add_out_argument, check_out, option_number, option_radius, print_json, shown_folder, staged_out,
+)
 from railstab.creep.curves import DIRECTIONS, creep_curves
 from railstab.creep.names import LAW_NAMES, law_name
 from railstab.io import write_bytes_atomic, write_json_atomic, write_text_atomic
@@ -45,6 +47,8 @@ def register(subparsers) -> None:
                             help=f"user creep coefficient {name} [{unit}] "
                             "(the Carter setting; --f11 and --f22 together replace Kalker's table)")
     add_out_argument(parser, "creep-curve")
+    parser.add_argument("--json", action="store_true", help="print the summary (as in summary.json) as JSON")
+    parser.add_argument("--quiet", action="store_true", help="no summary line")
     parser.set_defaults(func=run_creep_curve)
 
 
@@ -76,5 +80,8 @@ def run_creep_curve(args) -> int:
         write_text_atomic(stage / "curves.csv", curves.to_csv_text())
         write_bytes_atomic(stage / "curves.png", creep_curves_png(curves))
         write_json_atomic(stage / "summary.json", summary)
-    print(f"wrote {shown_folder(args.out)}curves.csv, curves.png, summary.json ({len(laws)} laws, {args.direction})")
+    if args.json:
+        print_json(summary)
+    elif not args.quiet:
+        print(f"wrote {shown_folder(args.out)}curves.csv, curves.png, summary.json ({len(laws)} laws, {args.direction})")
     return 0

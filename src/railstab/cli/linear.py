@@ -34,6 +34,8 @@ def register(subparsers) -> None:
                          help="skip the nonlinear 3D models WS01-WS04 (about 10 s, plus ~50 s of "
                               "compilation on the first run)")
     analyze.add_argument("--quiet", action="store_true", help="no progress bars or phase lines on stderr")
+    analyze.add_argument("--json", action="store_true", help="print the results (as in results.json) as JSON on "
+                                                             "stdout instead of the summary lines")
     analyze.set_defaults(func=run_analyze)
 
     crit = subparsers.add_parser("critical-speed", help="critical speed by Lyapunov's first method")
@@ -42,6 +44,7 @@ def register(subparsers) -> None:
                       help="closed-form (Routh-Hurwitz), brent (scan + Brent) or sweep (the paper's 0.01 m/s steps)")
     crit.add_argument("--model", choices=MODELS, default="full", help="Carter's eqs. (14)-(15), (16)-(17) or (18)-(19)")
     crit.add_argument("--json", action="store_true", help="print JSON")
+    crit.add_argument("--quiet", action="store_true", help="no summary lines (with --json: the JSON only)")
     crit.set_defaults(func=run_critical_speed)
 
     eigen = subparsers.add_parser("eigen", help="eigenvalues, modes and stability at one speed")
@@ -49,6 +52,7 @@ def register(subparsers) -> None:
     eigen.add_argument("--speed", required=True, type=SPEED_OPTION, help="forward speed V [m/s], > 0")
     eigen.add_argument("--model", choices=MODELS, default="full")
     eigen.add_argument("--json", action="store_true", help="print JSON")
+    eigen.add_argument("--quiet", action="store_true", help="no summary lines (with --json: the JSON only)")
     eigen.set_defaults(func=run_eigen)
 
     simulate = subparsers.add_parser("simulate", help="time simulation (linear; nonlinear where available)")
@@ -86,9 +90,15 @@ def run_analyze(args) -> int:
 
     config = config_from_args(args)
     check_out(args)
-    print(header_line(config), flush=True)
+    text = not (args.quiet or args.json)
+    if text:
+        print(header_line(config), flush=True)
     result = analyze(config, skip_nonlinear=args.skip_nonlinear, skip_ws=args.skip_ws, progress=not args.quiet)
     files = result.write(args.out, figures=not args.no_figures, progress=not args.quiet, command=args.out_command)
+    if args.json:
+        print_json(result.to_dict())
+    if not text:
+        return 0
     print(result.summary(header=False))
     count = sum(len(v) for v in files.values())
     print(f"  wrote {count} files to {shown_folder(args.out)} (results.json, CSV, PNG, report.html)")
@@ -105,6 +115,8 @@ def run_critical_speed(args) -> int:
     if args.json:
         print_json(result.to_dict())
         return 0
+    if args.quiet:
+        return 0
     print(f"critical speed  {format_speed(result.speed)}  [{result.method}, model {args.model}]")
     print(f"hunting         {result.frequency:.4f} Hz, wavelength {result.wavelength:.3f} m "
           f"(Klingel {result.klingel_wavelength:.3f} m)")
@@ -119,6 +131,8 @@ def run_eigen(args) -> int:
     result = eigen_analysis(config.wheelset, args.speed, model=args.model)
     if args.json:
         print_json(result.to_dict())
+        return 0
+    if args.quiet:
         return 0
     print(f"V = {result.speed:g} m/s: {result.classification} (max Re λ = {result.max_real_part:+.6g} 1/s)")
     print(f"{'eigenvalue [1/s]':>32s} {'f [Hz]':>9s} {'zeta':>9s}  mode (y : psi)")

@@ -12,7 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from railstab.cli.common import (
-    OrderedPair, add_out_argument, check_out, config_from_args, option_number, shown_folder, staged_out,
+    OrderedPair, add_out_argument, check_out, config_from_args, option_number, print_json, shown_folder,
+    staged_out,
 )
 from railstab.dynamics.params import (
     CALIBRATION_PARAMETERS,
@@ -42,6 +43,8 @@ def _add_common(parser, model_help: str, command: str) -> None:
                         help="integration time step [s] (default: the config's)")
     add_out_argument(parser, command)
     parser.add_argument("--quiet", action="store_true", help="no progress bar, no summary lines")
+    parser.add_argument("--json", action="store_true",
+                        help="print the summary as JSON on stdout instead of the summary lines")
     parser.add_argument("--no-parquet", action="store_true", help="write CSV only")
 
 
@@ -157,26 +160,29 @@ def run_simulate_nonlinear(args) -> int:
 
     runs = [(label, config, _params(config, args, args.continue_on)) for label, config in _configs(args)]
     check_out(args)
-    results, plotted = [], []
+    results, plotted, critical_speed = [], [], None
     with staged_out(args) as stage:
         for label, config, params in runs:
             result = _simulate(config, params, args)
             results.append(result)
             plotted.append(result)
-            _report(result, args.quiet)
+            _report(result, args.quiet or args.json)
             if args.convergence:
                 study = convergence_study(config.wheelset, params, progress=not args.quiet)
                 write_json_atomic(Path(stage) / f"{params.model}_convergence.json", study.to_dict())
                 write_csv_atomic(Path(stage) / f"{params.model}_convergence.csv", _table_columns(study.table))
-                _print_convergence(study, args.quiet)
+                _print_convergence(study, args.quiet or args.json)
                 plotted[-1] = study.results[-1]  # the finest time step
         reference = carter_reference_wheelset(runs[0][1].wheelset, results[0])
         linear = carter_reference(reference, results[0].nonlinear)
         write_ws_outputs(results, linear, stage, parquet=not args.no_parquet, plotted=plotted,
                          linear_wheelset=reference)
         if args.critical_speed is not None:
-            _critical_speed(runs[0][1].wheelset, runs[0][2], args, stage)
-    if not args.quiet:
+            critical_speed = _critical_speed(runs[0][1].wheelset, runs[0][2], args, stage)
+    if args.json:
+        summary = {"runs": [result.summary() for result in results]}
+        print_json(summary if critical_speed is None else {**summary, "critical_speed": critical_speed})
+    elif not args.quiet:
         kinds = "CSV" if args.no_parquet else "CSV/Parquet"
         extra = ", critical_speed.json/png" if args.critical_speed is not None else ""
         print(f"wrote {shown_folder(args.out)} (time series {kinds}, summaries, lateral_responses.csv, lateral_response.png"
@@ -185,8 +191,8 @@ def run_simulate_nonlinear(args) -> int:
     return EXIT_RUN_ENDED_EARLY if ended_early else 0
 
 
-def _critical_speed(wheelset, params, args, stage) -> None:
-    """Linearised 3D critical speed vs Carter's (railstab.dynamics.equivalence.cross_validation)."""
+def _critical_speed(wheelset, params, args, stage) -> dict:
+    """Linearised 3D critical speed vs Carter's (railstab.dynamics.equivalence.cross_validation), as written."""
     from railstab.dynamics.equivalence import cross_validation
 
     low, high = args.critical_speed
@@ -206,10 +212,11 @@ def _critical_speed(wheelset, params, args, stage) -> None:
     plot_growth_rates(Path(stage) / "critical_speed.png", speeds,
                       growth_rate_curves(wheelset, params, speeds),
                       f"{params.model}: hunting-mode real part, 3D model vs Carter")
-    if not args.quiet:
+    if not (args.quiet or args.json):
         print(f"critical speed: 3D model {out['three_d']['speed_m_s']:.2f} m/s (dt -> 0), Carter with "
               f"effective parameters {out['carter_effective_m_s']:.2f} m/s, with the creepage kinematics "
               f"{out['carter_kinematics_m_s']:.2f} m/s, Table 1 {out['table1_m_s']:.2f} m/s")
+    return out
 
 
 def _table_columns(table) -> dict:
@@ -270,7 +277,9 @@ def run_calibrate(args) -> int:
                   best.status.value)],
                 f"Calibrated nonlinear wheelset vs Carter, V = {params.speed:g} m/s",
                 linear=(linear.time, linear.lateral))
-    if args.quiet:
+    if args.json:
+        print_json(result.to_dict())
+    if args.quiet or args.json:
         return 0
     paper = f" (paper WS04: {result.paper_value:.3g} N/m)" if args.parameter == "tangential_penalty" else ""
     print(f"calibrated {args.parameter} = {result.penalty:.4g}{paper}; "

@@ -70,6 +70,7 @@ def _add_track_arguments(parser, command: str) -> None:
                         help="cut-off wavelength [m] for smoothing CSV profiles (default none)")
     add_out_argument(parser, command, default=False)
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+    parser.add_argument("--quiet", action="store_true", help="no summary lines (with --json: the JSON only)")
 
 
 def _track_field(name: str):
@@ -111,7 +112,7 @@ def _track(args):
 def _emit(args, summary: dict, lines: list[str]) -> None:
     if args.json:
         print_json(summary)
-    else:
+    elif not args.quiet:
         print("\n".join(lines))
 
 

@@ -71,6 +71,7 @@ def register(subparsers) -> None:
     plot.add_argument("results", metavar="RESULTS", help="the --out folder of a sweep")
     plot.add_argument("--out", default=None, help="figure folder (default RESULTS_plots)")
     plot.add_argument("--value", default=None, help="output column (default: the first output)")
+    plot.add_argument("--quiet", action="store_true", help="do not list the figures written")
     plot.set_defaults(func=run_sweep_plot)
 
 
@@ -197,5 +198,6 @@ def run_sweep_plot(args) -> int:
         raise RailstabInputError("RESULTS", args.results, "a sweep with a numeric output to plot (no design "
                                  "has one; see the status column)")
     for path in _plots(frame, manifest["definition"]["designs"], out_dir, value):
-        print(path)
+        if not args.quiet:
+            print(path)
     return 0
