@@ -37,7 +37,7 @@ from railstab.errors import RailstabInputError
 from railstab.params import WHEELSET_FIELDS
 from railstab.params.fields import resolve_name
 from railstab.params.limits import MEMORY_BUDGET, check_memory, read_input_text
-from railstab.params.ranges import RANGE_FORMS, parse_range
+from railstab.params.ranges import RANGE_FORMS, finite_number, parse_range
 
 SAMPLING_METHODS = ("monte-carlo", "lhs")
 
@@ -79,13 +79,7 @@ def parameter_name(name: str) -> str:
 
 
 def _number(text: str, where: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise RailstabInputError(where, text, f"a number in {_FORMS}") from None
-    if not math.isfinite(value):
-        raise RailstabInputError(where, text, "a finite number")
-    return value
+    return finite_number(text, where, _FORMS)
 
 
 def check_values(name: str, values: np.ndarray, where: str) -> np.ndarray:

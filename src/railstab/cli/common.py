@@ -79,6 +79,13 @@ def print_json(data) -> None:
     sys.stdout.write(dumps_json(data))
 
 
+def printed_json_or_quiet(args, summary) -> bool:
+    """Print ``summary`` as JSON under ``--json``; True when no summary lines follow (``--json`` or ``--quiet``)."""
+    if args.json:
+        print_json(summary)
+    return args.json or args.quiet
+
+
 class OptionError(argparse.ArgumentTypeError):
     """A bad option value; its text is that of the :class:`RailstabInputError` it wraps."""
 

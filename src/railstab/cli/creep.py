@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from railstab.cli.common import (
-    add_out_argument, check_out, option_number, option_radius, print_json, shown_folder, staged_out,
+    add_out_argument, check_out, option_number, option_radius, printed_json_or_quiet, shown_folder, staged_out,
 )
 from railstab.creep.curves import DIRECTIONS, creep_curves
 from railstab.creep.names import LAW_NAMES, law_name
@@ -80,8 +80,7 @@ def run_creep_curve(args) -> int:
         write_text_atomic(stage / "curves.csv", curves.to_csv_text())
         write_bytes_atomic(stage / "curves.png", creep_curves_png(curves))
         write_json_atomic(stage / "summary.json", summary)
-    if args.json:
-        print_json(summary)
-    elif not args.quiet:
-        print(f"wrote {shown_folder(args.out)}curves.csv, curves.png, summary.json ({len(laws)} laws, {args.direction})")
+    if not printed_json_or_quiet(args, summary):
+        print(f"wrote {shown_folder(args.out)}curves.csv, curves.png, summary.json ({len(laws)} laws, "
+              f"{args.direction})")
     return 0

@@ -8,8 +8,8 @@ import math
 
 from railstab.analysis.linear_study import response_classification
 from railstab.cli.common import (
-    SPEED_OPTION, add_config_arguments, add_out_argument, check_out, config_from_args, option_number, print_json,
-    shown_folder, staged_out,
+    SPEED_OPTION, add_config_arguments, add_out_argument, check_out, config_from_args, option_number,
+    print_json, printed_json_or_quiet, shown_folder, staged_out,
 )
 from railstab.io import write_csv_atomic, write_json_atomic
 from railstab.linear import METHODS, MODELS, critical_speed, eigen_analysis, linear_response
@@ -112,10 +112,7 @@ def run_critical_speed(args) -> int:
     s = config.analysis
     result = critical_speed(config.wheelset, method=args.method, model=args.model, speed_min=s.speed_min,
                             speed_max=s.speed_max, points=max(s.scan_points, 50), increment=s.sweep_step)
-    if args.json:
-        print_json(result.to_dict())
-        return 0
-    if args.quiet:
+    if printed_json_or_quiet(args, result.to_dict()):
         return 0
     print(f"critical speed  {format_speed(result.speed)}  [{result.method}, model {args.model}]")
     print(f"hunting         {result.frequency:.4f} Hz, wavelength {result.wavelength:.3f} m "
@@ -129,10 +126,7 @@ def run_critical_speed(args) -> int:
 def run_eigen(args) -> int:
     config = config_from_args(args)
     result = eigen_analysis(config.wheelset, args.speed, model=args.model)
-    if args.json:
-        print_json(result.to_dict())
-        return 0
-    if args.quiet:
+    if printed_json_or_quiet(args, result.to_dict()):
         return 0
     print(f"V = {result.speed:g} m/s: {result.classification} (max Re λ = {result.max_real_part:+.6g} 1/s)")
     print(f"{'eigenvalue [1/s]':>32s} {'f [Hz]':>9s} {'zeta':>9s}  mode (y : psi)")
@@ -166,9 +160,7 @@ def run_simulate_linear(args) -> int:
             "final_lateral_m": float(response.lateral[-1]),
         }
         write_json_atomic(stage / f"{stem}.json", summary)
-    if args.json:
-        print_json(summary)
-    elif not args.quiet:
+    if not printed_json_or_quiet(args, summary):
         print(f"V = {speed:g} m/s ({classification}): y({duration:g} s) = {response.lateral[-1] * 1e3:+.4f} mm; "
               f"wrote {shown_folder(args.out)}{stem}.csv, .png, .json")
     return 0

@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from railstab.cli.common import (
-    OrderedPair, add_out_argument, check_out, config_from_args, option_number, print_json, shown_folder,
-    staged_out,
+    OrderedPair, add_out_argument, check_out, config_from_args, option_number, print_json, printed_json_or_quiet,
+    shown_folder, staged_out,
 )
 from railstab.dynamics.params import (
     CALIBRATION_PARAMETERS,
@@ -277,9 +277,7 @@ def run_calibrate(args) -> int:
                   best.status.value)],
                 f"Calibrated nonlinear wheelset vs Carter, V = {params.speed:g} m/s",
                 linear=(linear.time, linear.lateral))
-    if args.json:
-        print_json(result.to_dict())
-    if args.quiet or args.json:
+    if printed_json_or_quiet(args, result.to_dict()):
         return 0
     paper = f" (paper WS04: {result.paper_value:.3g} N/m)" if args.parameter == "tangential_penalty" else ""
     print(f"calibrated {args.parameter} = {result.penalty:.4g}{paper}; "

@@ -60,17 +60,18 @@ class Range:
         return space(self.start, self.stop, self.count)
 
 
-def _finite(text: str, where: str) -> float:
+def finite_number(text: str, where: str, forms: str = RANGE_FORMS) -> float:
+    """``text`` as a finite float, or an input error naming ``where`` and the ``forms`` it may take."""
     try:
         value = float(text)
     except ValueError:
-        raise RailstabInputError(where, text, f"a number in {RANGE_FORMS}") from None
+        raise RailstabInputError(where, text, f"a number in {forms}") from None
     if not math.isfinite(value):
         raise RailstabInputError(where, text, "a finite number")
     return value
 
 
-def parse_range(text: str, where: str, number: Callable[[str, str], float] = _finite) -> Range:
+def parse_range(text: str, where: str, number: Callable[[str, str], float] = finite_number) -> Range:
     """A :class:`Range` from ``a:b:n``, ``a:b:n:log`` or ``a:b:step=s``.
 
     Parameters
