@@ -51,7 +51,8 @@ from railstab.creep import CreepLaw, creep_law, kalker_coefficients
 from railstab.creep.laws import STEEL_SHEAR_MODULUS, law_forces
 from railstab.errors import RailstabInputError
 from railstab.params import WheelsetParams
-from railstab.params.fields import FieldSpec, resolve_name, validate_fields
+from railstab.params.base import ParameterSet
+from railstab.params.fields import FieldSpec
 
 # Layout of the float64 parameter vector of the kernels.
 P_MASS, P_YAW_INERTIA, P_R0, P_L, P_CONICITY, P_KY, P_KPSI, P_CLEARANCE, P_FLANGE_K = range(9)
@@ -76,7 +77,7 @@ FLANGE_FIELDS: dict[str, FieldSpec] = {
 
 
 @dataclass(frozen=True)
-class FlangedWheelset:
+class FlangedWheelset(ParameterSet):
     """Carter's wheelset plus flange contact and a named creep law.
 
     Attributes
@@ -113,8 +114,12 @@ class FlangedWheelset:
     creep_law_name: str = "shen_hedrick_elkins"
     rolling_radius_difference: tuple | None = None
 
+    TABLE = "bifurcation"
+    DESCRIPTION = "bifurcation model fields"
+    FIELDS = FLANGE_FIELDS
+
     def __post_init__(self):
-        validate_fields(self, FLANGE_FIELDS, "bifurcation.")
+        self.check_fields()
         self.creep()  # validates the law name and its inputs
         if self.rolling_radius_difference is not None:
             object.__setattr__(self, "rolling_radius_difference",
@@ -154,15 +159,15 @@ class FlangedWheelset:
         table = dict(config.extra.get("bifurcation", {}) if table is None else table)
         return cls(wheelset=config.wheelset, **cls.fields_from_table(table))
 
-    @staticmethod
-    def fields_from_table(table: dict) -> dict:
+    @classmethod
+    def fields_from_table(cls, table: dict) -> dict:
         """Constructor keywords from the model keys of a ``[bifurcation]`` table (names resolved)."""
         table = dict(table)
         model = {}
         if "creep_law" in table:
             model["creep_law_name"] = table.pop("creep_law")
         for key, value in table.items():
-            model[resolve_name(key, FLANGE_FIELDS, "bifurcation.")] = value
+            model[cls.field_name(key)] = value
         return model
 
     def creep(self) -> CreepLaw:
