@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 
 import pytest
 
-from railstab.cli import main
+from railstab.cli import build_parser, main
 
 
 def _simulate_linear(tmp_path, *options):
@@ -89,3 +90,28 @@ def test_quiet_is_accepted_and_prints_nothing(tmp_path, capsys, argv):
     argv = [a.format(tmp=tmp_path) for a in argv]
     assert main([*argv, "--quiet"]) == 0
     assert capsys.readouterr().out == ""
+
+
+def _commands(parser, prefix=()):
+    """(command words, parser) of every runnable command."""
+    subcommands = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    if not subcommands:
+        yield prefix, parser
+    for action in subcommands:
+        for name, sub in action.choices.items():
+            yield from _commands(sub, (*prefix, name))
+
+
+# Commands whose printed output is their purpose, so there is nothing to leave out.
+WITHOUT_QUIET = {("presets",), ("config", "show")}
+# Commands that compute no numbers: they list, copy or plot what exists.
+WITHOUT_JSON = {("presets",), ("config", "show"), ("config", "check"), ("report",), ("sweep-plot",)}
+
+
+def test_every_command_takes_quiet_and_every_computing_command_json():
+    commands = dict(_commands(build_parser()))
+    assert len(commands) >= 15  # the walk found the nested commands (simulate linear, profile conicity...)
+    for words, parser in commands.items():
+        options = {option for action in parser._actions for option in action.option_strings}
+        assert ("--quiet" in options) != (words in WITHOUT_QUIET), words
+        assert ("--json" in options) != (words in WITHOUT_JSON), words
