@@ -80,13 +80,9 @@ class Config:
                 raise RailstabInputError("--set", text, "key=value, e.g. yaw_stiffness=3e6")
             table, dot, name = key.rpartition(".")
             table = table if dot else "wheelset"
-            if table == "wheelset":
-                changed = config.wheelset.replace(**{name: _parse_value(value, "--set " + key)})
-                config = dataclasses.replace(config, wheelset=changed)
-            elif table == "analysis":
-                changed = AnalysisSettings.from_dict({name: _parse_value(value, "--set " + key)},
-                                                     base=config.analysis)
-                config = dataclasses.replace(config, analysis=changed)
+            if table in ("wheelset", "analysis"):  # the parameter sets this loader owns
+                changed = getattr(config, table).replace(**{name: _parse_value(value, "--set " + key)})
+                config = dataclasses.replace(config, **{table: changed})
             else:
                 _check_table_name(table)
                 extra = {k: dict(v) for k, v in config.extra.items()}
