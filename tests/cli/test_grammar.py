@@ -23,9 +23,10 @@ def test_simulate_linear_json_is_the_written_summary(tmp_path, capsys):
     assert printed["speed_m_s"] == 30.0 and printed["duration_s"] == 0.5
 
 
-def test_simulate_linear_quiet_prints_nothing(tmp_path, capsys):
+def test_simulate_linear_quiet_still_prints_the_result(tmp_path, capsys):
     assert _simulate_linear(tmp_path, "--quiet") == 0
-    assert capsys.readouterr().out == ""
+    printed = capsys.readouterr()
+    assert printed.out.startswith("V = 30 m/s") and printed.err == ""
 
 
 @pytest.mark.parametrize("option", ["--output-step", "--dt"])
@@ -42,6 +43,7 @@ def test_sweep_quiet_and_its_old_spelling(tmp_path, capsys, option):
     captured = capsys.readouterr()
     assert json.loads(captured.out)["stats"]["designs"] == 2
     assert captured.err == ""
+    assert build_parser().parse_args(["sweep", option]).quiet
 
 
 def test_help_shows_the_new_spellings_only(capsys):
@@ -84,12 +86,14 @@ def test_nonlinear_commands_print_json(tmp_path, capsys):
     ["eigen", "--speed", "30"],
     ["creep-curve", "--points", "5", "--out", "{tmp}/creep"],
     ["config", "check", "table1"],
+    ["analyze", "--skip-nonlinear", "--no-figures", "--out", "{tmp}/analyze"],
     ["profile", "conicity", "--out", "{tmp}/conicity"],
 ])
-def test_quiet_is_accepted_and_prints_nothing(tmp_path, capsys, argv):
+def test_quiet_is_accepted_and_leaves_stderr_empty(tmp_path, capsys, argv):
     argv = [a.format(tmp=tmp_path) for a in argv]
     assert main([*argv, "--quiet"]) == 0
-    assert capsys.readouterr().out == ""
+    printed = capsys.readouterr()
+    assert printed.err == "" and printed.out  # the results still print
 
 
 def _commands(parser, prefix=()):
@@ -102,8 +106,6 @@ def _commands(parser, prefix=()):
             yield from _commands(sub, (*prefix, name))
 
 
-# Commands whose printed output is their purpose, so there is nothing to leave out.
-WITHOUT_QUIET = {("presets",), ("config", "show")}
 # Commands that compute no numbers: they list, copy or plot what exists.
 WITHOUT_JSON = {("presets",), ("config", "show"), ("config", "check"), ("report",), ("sweep-plot",)}
 
@@ -113,5 +115,5 @@ def test_every_command_takes_quiet_and_every_computing_command_json():
     assert len(commands) >= 15  # the walk found the nested commands (simulate linear, profile conicity...)
     for words, parser in commands.items():
         options = {option for action in parser._actions for option in action.option_strings}
-        assert ("--quiet" in options) != (words in WITHOUT_QUIET), words
+        assert "--quiet" in options, words
         assert ("--json" in options) != (words in WITHOUT_JSON), words

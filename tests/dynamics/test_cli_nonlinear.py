@@ -20,7 +20,9 @@ def test_simulate_two_models_writes_series_summaries_and_figure(tmp_path, capsys
     assert summary["status"] == "completed"
     assert summary["nonlinear"]["tangential_penalty"] == 1e9
     assert summary["equilibrium"]["converged"] is True
-    assert capsys.readouterr().out == ""
+    printed = capsys.readouterr()
+    assert printed.err == ""  # --quiet: no progress or notices; the results still print
+    assert [line.split(" ")[0] for line in printed.out.splitlines()[:2]] == ["WS01", "WS03"]
     header = (out / "lateral_responses.csv").read_text().splitlines()[0]
     assert header == "time_s,carter_lateral_m,WS01_lateral_m,WS03_lateral_m"
 

@@ -27,9 +27,9 @@ def test_report_command_out_option_writes_a_copy(linear_folder, tmp_path):
     assert (linear_folder / "report.html").stat().st_mtime_ns == before
 
 
-def test_report_command_quiet_prints_nothing(linear_folder, tmp_path, capsys):
-    assert main(["report", str(linear_folder), "--out", str(tmp_path / "copy"), "--quiet"]) == 0
-    assert capsys.readouterr().out == ""
+def test_report_command_quiet_drops_the_deprecation_note(linear_folder, tmp_path, capsys):
+    assert main(["report", str(linear_folder), "--output", str(tmp_path / "r.html"), "--quiet"]) == 0
+    assert capsys.readouterr().err == ""
 
 
 def test_report_command_output_file_still_works_with_a_note(linear_folder, tmp_path, capsys):

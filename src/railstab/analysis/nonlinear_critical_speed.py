@@ -56,7 +56,7 @@ SETTINGS_FIELDS: dict[str, FieldSpec] = {
 
 
 @dataclass(frozen=True)
-class BifurcationSettings(ParameterSet):
+class BifurcationSettings(ParameterSet, table="bifurcation", fields=SETTINGS_FIELDS):
     """Speeds and numerics of the bifurcation analysis (``[bifurcation]`` table)."""
 
     speed_min: float = 40.0
@@ -68,13 +68,8 @@ class BifurcationSettings(ParameterSet):
     max_amplitude: float = 0.015
     max_orbits: int = 120
 
-    TABLE = "bifurcation"
-    DESCRIPTION = "bifurcation settings"
-    FIELDS = SETTINGS_FIELDS
-
     def __post_init__(self):
         self.check_fields()
-        object.__setattr__(self, "max_orbits", int(self.max_orbits))
         if self.speed_max <= self.speed_min:
             raise RailstabInputError("bifurcation.speed_max", self.speed_max,
                                      f"a speed > speed_min = {self.speed_min:g} m/s")

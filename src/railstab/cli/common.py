@@ -79,11 +79,18 @@ def print_json(data) -> None:
     sys.stdout.write(dumps_json(data))
 
 
-def printed_json_or_quiet(args, summary) -> bool:
-    """Print ``summary`` as JSON under ``--json``; True when no summary lines follow (``--json`` or ``--quiet``)."""
+def printed_json(args, summary) -> bool:
+    """Print ``summary`` as JSON under ``--json`` (then no summary lines follow); True if it did."""
     if args.json:
         print_json(summary)
-    return args.json or args.quiet
+    return args.json
+
+
+def add_quiet_argument(parser) -> None:
+    """``--quiet``, the same in every command: nothing on stderr but errors; the results still print."""
+    parser.add_argument("--quiet", action="store_true",
+                        help="no progress bars, phase lines or notices on stderr (the results still print on "
+                             "stdout; --json for them as JSON)")
 
 
 class OptionError(argparse.ArgumentTypeError):

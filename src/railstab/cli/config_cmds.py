@@ -6,22 +6,24 @@ import shutil
 import sys
 import textwrap
 
-from railstab.cli.common import add_config_arguments, config_from_args
+from railstab.cli.common import add_config_arguments, add_quiet_argument, config_from_args
 from railstab.params import list_presets, preset_summary
 
 
 def register(subparsers) -> None:
     presets = subparsers.add_parser("presets", help="list the presets shipped with railstab")
+    add_quiet_argument(presets)
     presets.set_defaults(func=run_presets)
 
     config = subparsers.add_parser("config", help="print or check a configuration")
     config_sub = config.add_subparsers(dest="config_command", metavar="ACTION", required=True)
     show = config_sub.add_parser("show", help="print an editable TOML config (a preset or a file)")
     add_config_arguments(show)
+    add_quiet_argument(show)
     show.set_defaults(func=run_show)
     check = config_sub.add_parser("check", help="validate a config file and report problems")
     add_config_arguments(check)
-    check.add_argument("--quiet", action="store_true", help="no line for a valid config (the exit status says it)")
+    add_quiet_argument(check)
     check.set_defaults(func=run_check)
 
 
@@ -40,6 +42,5 @@ def run_show(args) -> int:
 
 def run_check(args) -> int:
     config = config_from_args(args)
-    if not args.quiet:
-        print(f"{config.source}: valid (sha256 {config.sha256()[:12]})")
+    print(f"{config.source}: valid (sha256 {config.sha256()[:12]})")
     return 0

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from railstab.cli.common import (
-    add_out_argument, check_out, option_number, option_radius, printed_json_or_quiet, shown_folder, staged_out,
+    add_out_argument, add_quiet_argument, check_out, option_number, option_radius, printed_json, shown_folder,
+    staged_out,
 )
 from railstab.creep.curves import DIRECTIONS, creep_curves
 from railstab.creep.names import LAW_NAMES, law_name
@@ -48,7 +49,7 @@ def register(subparsers) -> None:
                             "(the Carter setting; --f11 and --f22 together replace Kalker's table)")
     add_out_argument(parser, "creep-curve")
     parser.add_argument("--json", action="store_true", help="print the summary (as in summary.json) as JSON")
-    parser.add_argument("--quiet", action="store_true", help="no summary line")
+    add_quiet_argument(parser)
     parser.set_defaults(func=run_creep_curve)
 
 
@@ -80,7 +81,7 @@ def run_creep_curve(args) -> int:
         write_text_atomic(stage / "curves.csv", curves.to_csv_text())
         write_bytes_atomic(stage / "curves.png", creep_curves_png(curves))
         write_json_atomic(stage / "summary.json", summary)
-    if not printed_json_or_quiet(args, summary):
+    if not printed_json(args, summary):
         print(f"wrote {shown_folder(args.out)}curves.csv, curves.png, summary.json ({len(laws)} laws, "
               f"{args.direction})")
     return 0

@@ -8,8 +8,8 @@ import math
 
 from railstab.analysis.linear_study import response_classification
 from railstab.cli.common import (
-    SPEED_OPTION, add_config_arguments, add_out_argument, check_out, config_from_args, option_number,
-    print_json, printed_json_or_quiet, shown_folder, staged_out,
+    SPEED_OPTION, add_config_arguments, add_out_argument, add_quiet_argument, check_out, config_from_args,
+    option_number, printed_json, shown_folder, staged_out,
 )
 from railstab.io import write_csv_atomic, write_json_atomic
 from railstab.linear import METHODS, MODELS, critical_speed, eigen_analysis, linear_response
@@ -33,7 +33,7 @@ def register(subparsers) -> None:
     analyze.add_argument("--skip-ws", action="store_true",
                          help="skip the nonlinear 3D models WS01-WS04 (about 10 s, plus ~50 s of "
                               "compilation on the first run)")
-    analyze.add_argument("--quiet", action="store_true", help="no progress bars or phase lines on stderr")
+    add_quiet_argument(analyze)
     analyze.add_argument("--json", action="store_true", help="print the results (as in results.json) as JSON on "
                                                              "stdout instead of the summary lines")
     analyze.set_defaults(func=run_analyze)
@@ -44,7 +44,7 @@ def register(subparsers) -> None:
                       help="closed-form (Routh-Hurwitz), brent (scan + Brent) or sweep (the paper's 0.01 m/s steps)")
     crit.add_argument("--model", choices=MODELS, default="full", help="Carter's eqs. (14)-(15), (16)-(17) or (18)-(19)")
     crit.add_argument("--json", action="store_true", help="print JSON")
-    crit.add_argument("--quiet", action="store_true", help="no summary lines (with --json: the JSON only)")
+    add_quiet_argument(crit)
     crit.set_defaults(func=run_critical_speed)
 
     eigen = subparsers.add_parser("eigen", help="eigenvalues, modes and stability at one speed")
@@ -52,7 +52,7 @@ def register(subparsers) -> None:
     eigen.add_argument("--speed", required=True, type=SPEED_OPTION, help="forward speed V [m/s], > 0")
     eigen.add_argument("--model", choices=MODELS, default="full")
     eigen.add_argument("--json", action="store_true", help="print JSON")
-    eigen.add_argument("--quiet", action="store_true", help="no summary lines (with --json: the JSON only)")
+    add_quiet_argument(eigen)
     eigen.set_defaults(func=run_eigen)
 
     simulate = subparsers.add_parser("simulate", help="time simulation (linear; nonlinear where available)")
@@ -72,7 +72,7 @@ def register(subparsers) -> None:
     linear.add_argument("--dt", dest="output_step", type=output_step, help=argparse.SUPPRESS)
     linear.add_argument("--method", choices=RESPONSE_METHODS, default="exact")
     linear.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
-    linear.add_argument("--quiet", action="store_true", help="no summary line")
+    add_quiet_argument(linear)
     add_out_argument(linear, "simulate linear")
     linear.set_defaults(func=run_simulate_linear)
     for module_name in SIMULATE_MODULES:
@@ -90,14 +90,11 @@ def run_analyze(args) -> int:
 
     config = config_from_args(args)
     check_out(args)
-    text = not (args.quiet or args.json)
-    if text:
+    if not args.json:
         print(header_line(config), flush=True)
     result = analyze(config, skip_nonlinear=args.skip_nonlinear, skip_ws=args.skip_ws, progress=not args.quiet)
     files = result.write(args.out, figures=not args.no_figures, progress=not args.quiet, command=args.out_command)
-    if args.json:
-        print_json(result.to_dict())
-    if not text:
+    if printed_json(args, result.to_dict()):
         return 0
     print(result.summary(header=False))
     count = sum(len(v) for v in files.values())
@@ -112,7 +109,7 @@ def run_critical_speed(args) -> int:
     s = config.analysis
     result = critical_speed(config.wheelset, method=args.method, model=args.model, speed_min=s.speed_min,
                             speed_max=s.speed_max, points=max(s.scan_points, 50), increment=s.sweep_step)
-    if printed_json_or_quiet(args, result.to_dict()):
+    if printed_json(args, result.to_dict()):
         return 0
     print(f"critical speed  {format_speed(result.speed)}  [{result.method}, model {args.model}]")
     print(f"hunting         {result.frequency:.4f} Hz, wavelength {result.wavelength:.3f} m "
@@ -126,7 +123,7 @@ def run_critical_speed(args) -> int:
 def run_eigen(args) -> int:
     config = config_from_args(args)
     result = eigen_analysis(config.wheelset, args.speed, model=args.model)
-    if printed_json_or_quiet(args, result.to_dict()):
+    if printed_json(args, result.to_dict()):
         return 0
     print(f"V = {result.speed:g} m/s: {result.classification} (max Re λ = {result.max_real_part:+.6g} 1/s)")
     print(f"{'eigenvalue [1/s]':>32s} {'f [Hz]':>9s} {'zeta':>9s}  mode (y : psi)")
@@ -160,7 +157,7 @@ def run_simulate_linear(args) -> int:
             "final_lateral_m": float(response.lateral[-1]),
         }
         write_json_atomic(stage / f"{stem}.json", summary)
-    if not printed_json_or_quiet(args, summary):
+    if not printed_json(args, summary):
         print(f"V = {speed:g} m/s ({classification}): y({duration:g} s) = {response.lateral[-1] * 1e3:+.4f} mm; "
               f"wrote {shown_folder(args.out)}{stem}.csv, .png, .json")
     return 0

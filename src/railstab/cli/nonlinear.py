@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from railstab.cli.common import (
-    OrderedPair, add_out_argument, check_out, config_from_args, option_number, print_json, printed_json_or_quiet,
-    shown_folder, staged_out,
+    OrderedPair, add_out_argument, add_quiet_argument, check_out, config_from_args, option_number, print_json,
+    printed_json, shown_folder, staged_out,
 )
 from railstab.dynamics.params import (
     CALIBRATION_PARAMETERS,
@@ -42,7 +42,7 @@ def _add_common(parser, model_help: str, command: str) -> None:
     parser.add_argument("--dt", default=None, type=option_number("--dt", spec=NONLINEAR_FIELDS["time_step"]),
                         help="integration time step [s] (default: the config's)")
     add_out_argument(parser, command)
-    parser.add_argument("--quiet", action="store_true", help="no progress bar, no summary lines")
+    add_quiet_argument(parser)
     parser.add_argument("--json", action="store_true",
                         help="print the summary as JSON on stdout instead of the summary lines")
     parser.add_argument("--no-parquet", action="store_true", help="write CSV only")
@@ -166,12 +166,12 @@ def run_simulate_nonlinear(args) -> int:
             result = _simulate(config, params, args)
             results.append(result)
             plotted.append(result)
-            _report(result, args.quiet or args.json)
+            _report(result, args.json)
             if args.convergence:
                 study = convergence_study(config.wheelset, params, progress=not args.quiet)
                 write_json_atomic(Path(stage) / f"{params.model}_convergence.json", study.to_dict())
                 write_csv_atomic(Path(stage) / f"{params.model}_convergence.csv", _table_columns(study.table))
-                _print_convergence(study, args.quiet or args.json)
+                _print_convergence(study, args.json)
                 plotted[-1] = study.results[-1]  # the finest time step
         reference = carter_reference_wheelset(runs[0][1].wheelset, results[0])
         linear = carter_reference(reference, results[0].nonlinear)
@@ -182,7 +182,7 @@ def run_simulate_nonlinear(args) -> int:
     if args.json:
         summary = {"runs": [result.summary() for result in results]}
         print_json(summary if critical_speed is None else {**summary, "critical_speed": critical_speed})
-    elif not args.quiet:
+    else:
         kinds = "CSV" if args.no_parquet else "CSV/Parquet"
         extra = ", critical_speed.json/png" if args.critical_speed is not None else ""
         print(f"wrote {shown_folder(args.out)} (time series {kinds}, summaries, lateral_responses.csv, lateral_response.png"
@@ -212,7 +212,7 @@ def _critical_speed(wheelset, params, args, stage) -> dict:
     plot_growth_rates(Path(stage) / "critical_speed.png", speeds,
                       growth_rate_curves(wheelset, params, speeds),
                       f"{params.model}: hunting-mode real part, 3D model vs Carter")
-    if not (args.quiet or args.json):
+    if not args.json:
         print(f"critical speed: 3D model {out['three_d']['speed_m_s']:.2f} m/s (dt -> 0), Carter with "
               f"effective parameters {out['carter_effective_m_s']:.2f} m/s, with the creepage kinematics "
               f"{out['carter_kinematics_m_s']:.2f} m/s, Table 1 {out['table1_m_s']:.2f} m/s")
@@ -277,7 +277,7 @@ def run_calibrate(args) -> int:
                   best.status.value)],
                 f"Calibrated nonlinear wheelset vs Carter, V = {params.speed:g} m/s",
                 linear=(linear.time, linear.lateral))
-    if printed_json_or_quiet(args, result.to_dict()):
+    if printed_json(args, result.to_dict()):
         return 0
     paper = f" (paper WS04: {result.paper_value:.3g} N/m)" if args.parameter == "tangential_penalty" else ""
     print(f"calibrated {args.parameter} = {result.penalty:.4g}{paper}; "

@@ -7,8 +7,8 @@ import math
 import numpy as np
 
 from railstab.cli.common import (
-    add_config_arguments, add_out_argument, check_out, config_from_args, option_number, option_type, print_json,
-    staged_out,
+    add_config_arguments, add_out_argument, add_quiet_argument, check_out, config_from_args, option_number,
+    option_type, print_json, staged_out,
 )
 from railstab.errors import RailstabInputError
 from railstab.io import write_csv_atomic, write_json_atomic
@@ -70,7 +70,7 @@ def _add_track_arguments(parser, command: str) -> None:
                         help="cut-off wavelength [m] for smoothing CSV profiles (default none)")
     add_out_argument(parser, command, default=False)
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
-    parser.add_argument("--quiet", action="store_true", help="no summary lines (with --json: the JSON only)")
+    add_quiet_argument(parser)
 
 
 def _track_field(name: str):
@@ -112,7 +112,7 @@ def _track(args):
 def _emit(args, summary: dict, lines: list[str]) -> None:
     if args.json:
         print_json(summary)
-    elif not args.quiet:
+    else:
         print("\n".join(lines))
 
 

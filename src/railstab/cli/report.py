@@ -6,6 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from railstab.cli.common import add_quiet_argument
 from railstab.io import output_file
 
 
@@ -19,14 +20,14 @@ def register(subparsers) -> None:
                              "the one file of a results folder that is updated, not the whole folder)")
     # The former spelling, a file name, kept for one release.
     report.add_argument("--output", default=None, metavar="FILE", help=argparse.SUPPRESS)
-    report.add_argument("--quiet", action="store_true", help="no summary line")
+    add_quiet_argument(report)
     report.set_defaults(func=run_report)
 
 
 def run_report(args) -> int:
     from railstab.report.html import REPORT_NAME, folder_path, write_report  # matplotlib: only here
 
-    if args.output:
+    if args.output and not args.quiet:
         print("railstab report: --output FILE is deprecated; use --out DIR (writes DIR/report.html)",
               file=sys.stderr)
         option, path = "--output", Path(args.output)
@@ -36,6 +37,5 @@ def run_report(args) -> int:
         option, path = "RESULTS_DIR", folder_path(args.results_dir) / REPORT_NAME
     with output_file(path, option):
         written = write_report(args.results_dir, path)
-    if not args.quiet:
-        print(f"railstab report: wrote {written}")
+    print(f"railstab report: wrote {written}")
     return 0

@@ -7,7 +7,7 @@ import math
 
 from railstab.analysis.designs import DISTRIBUTIONS, SAMPLING_METHODS
 from railstab.analysis.sweep_evaluators import available_analyses, get_evaluator
-from railstab.cli.common import add_config_arguments, config_from_args, option_number, print_json
+from railstab.cli.common import add_config_arguments, add_quiet_argument, config_from_args, option_number, print_json
 from railstab.errors import RailstabInputError
 from railstab.io import check_output_path
 
@@ -60,7 +60,7 @@ def register(subparsers) -> None:
     tls.add_argument("--tls-cert", metavar="PEM", help="this client's certificate")
     tls.add_argument("--tls-key", metavar="PEM", help="this client's private key")
     sweep.add_argument("--overwrite", action="store_true", help="replace the sweep found in --out")
-    sweep.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+    add_quiet_argument(sweep)
     sweep.add_argument("--no-progress", dest="quiet", action="store_true", help=argparse.SUPPRESS)
     sweep.add_argument("--plots", metavar="DIR", help="write figures (stability map / histogram / sensitivities)")
     sweep.add_argument("--value", default=None, help="output column of the figures (default: the first output)")
@@ -71,7 +71,7 @@ def register(subparsers) -> None:
     plot.add_argument("results", metavar="RESULTS", help="the --out folder of a sweep")
     plot.add_argument("--out", default=None, help="figure folder (default RESULTS_plots)")
     plot.add_argument("--value", default=None, help="output column (default: the first output)")
-    plot.add_argument("--quiet", action="store_true", help="do not list the figures written")
+    add_quiet_argument(plot)
     plot.set_defaults(func=run_sweep_plot)
 
 
@@ -198,6 +198,5 @@ def run_sweep_plot(args) -> int:
         raise RailstabInputError("RESULTS", args.results, "a sweep with a numeric output to plot (no design "
                                  "has one; see the status column)")
     for path in _plots(frame, manifest["definition"]["designs"], out_dir, value):
-        if not args.quiet:
-            print(path)
+        print(path)
     return 0

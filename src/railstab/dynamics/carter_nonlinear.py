@@ -77,7 +77,8 @@ FLANGE_FIELDS: dict[str, FieldSpec] = {
 
 
 @dataclass(frozen=True)
-class FlangedWheelset(ParameterSet):
+class FlangedWheelset(ParameterSet, table="bifurcation", fields=FLANGE_FIELDS,
+                     description="bifurcation model fields"):
     """Carter's wheelset plus flange contact and a named creep law.
 
     Attributes
@@ -113,10 +114,6 @@ class FlangedWheelset(ParameterSet):
     flange_root_conicity: float = 0.6
     creep_law_name: str = "shen_hedrick_elkins"
     rolling_radius_difference: tuple | None = None
-
-    TABLE = "bifurcation"
-    DESCRIPTION = "bifurcation model fields"
-    FIELDS = FLANGE_FIELDS
 
     def __post_init__(self):
         self.check_fields()

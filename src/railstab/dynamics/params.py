@@ -107,8 +107,13 @@ NONLINEAR_FIELDS: dict[str, FieldSpec] = {
 }
 
 
+#: The fields of the ``[nonlinear]`` table that are not numbers.
+CHOICE_FIELDS = ("stop_on", "model", "tangential_gap", "tangential_law", "creep_law", "creep_coefficients")
+
+
 @dataclass(frozen=True)
-class NonlinearParams(ParameterSet):
+class NonlinearParams(ParameterSet, table="nonlinear", fields=NONLINEAR_FIELDS,
+                      other_fields=CHOICE_FIELDS, description="nonlinear-model fields"):
     """The nonlinear wheelset-on-rails model, SI units (paper §4.2, Table 2).
 
     Defaults are WS02: epsilon_N = epsilon_T = 1e8 N/m, V = 15 m/s, mu = 0.3,
@@ -208,11 +213,6 @@ class NonlinearParams(ParameterSet):
     creep_coefficients: str = "user"
     stop_on: tuple = STOPPABLE_EVENTS
     model: str = "WS02"
-
-    TABLE = "nonlinear"
-    DESCRIPTION = "nonlinear-model fields"
-    FIELDS = NONLINEAR_FIELDS
-    OTHER_FIELDS = ("stop_on", "model", "tangential_gap", "tangential_law", "creep_law", "creep_coefficients")
 
     def __post_init__(self):
         self.check_fields()

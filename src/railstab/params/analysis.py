@@ -30,7 +30,8 @@ ANALYSIS_FIELDS: dict[str, FieldSpec] = {
 
 
 @dataclass(frozen=True)
-class AnalysisSettings(ParameterSet):
+class AnalysisSettings(ParameterSet, table="analysis", fields=ANALYSIS_FIELDS,
+                       other_fields=("response_speeds",)):
     """What ``railstab analyze`` computes.
 
     Attributes
@@ -61,14 +62,8 @@ class AnalysisSettings(ParameterSet):
     duration: float = 5.0
     output_step: float = 0.001
 
-    TABLE = "analysis"
-    DESCRIPTION = "analysis settings"
-    FIELDS = ANALYSIS_FIELDS
-    OTHER_FIELDS = ("response_speeds",)
-
     def __post_init__(self):
         self.check_fields()
-        object.__setattr__(self, "scan_points", int(self.scan_points))
         if self.speed_max <= self.speed_min:
             raise RailstabInputError("analysis.speed_max", self.speed_max, f"a speed > speed_min = {self.speed_min:g} m/s")
         speeds = self.response_speeds

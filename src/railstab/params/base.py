@@ -18,8 +18,12 @@ from railstab.params.fields import FieldSpec, resolve_name, validate_fields
 class ParameterSet:
     """Mixin for a frozen dataclass of parameters with a field table.
 
-    Subclasses set the class attributes below and call :meth:`check_fields`
-    first in their ``__post_init__``.
+    A subclass names its table in the class statement and calls
+    :meth:`check_fields` first in its ``__post_init__``::
+
+        @dataclass(frozen=True)
+        class WheelsetParams(ParameterSet, table="wheelset", fields=WHEELSET_FIELDS,
+                             other_fields=("name",), description="wheelset fields"):
 
     Attributes
     ----------
@@ -38,9 +42,18 @@ class ParameterSet:
     FIELDS: ClassVar[dict[str, FieldSpec]] = {}
     OTHER_FIELDS: ClassVar[tuple[str, ...]] = ()
 
+    def __init_subclass__(cls, table: str, fields: dict[str, FieldSpec], other_fields: tuple[str, ...] = (),
+                          description: str = "", **kwargs):
+        super().__init_subclass__(**kwargs)
+        cls.TABLE, cls.FIELDS, cls.OTHER_FIELDS = table, fields, tuple(other_fields)
+        cls.DESCRIPTION = description or f"{table} settings"
+
     def check_fields(self) -> None:
-        """Check every numeric field against its spec and store it as a float."""
+        """Check every numeric field against its spec; store it as a float, or an int where declared so."""
         validate_fields(self, self.FIELDS, f"{self.TABLE}.")
+        for f in dataclasses.fields(self):
+            if f.name in self.FIELDS and f.type in (int, "int"):  # counts: scan points, orbits
+                object.__setattr__(self, f.name, int(getattr(self, f.name)))
 
     @classmethod
     def field_name(cls, key: str, where: str | None = None) -> str:

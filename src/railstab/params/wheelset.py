@@ -55,7 +55,8 @@ WHEELSET_FIELDS: dict[str, FieldSpec] = {
 
 
 @dataclass(frozen=True)
-class WheelsetParams(ParameterSet):
+class WheelsetParams(ParameterSet, table="wheelset", fields=WHEELSET_FIELDS, other_fields=("name",),
+                     description="wheelset fields"):
     """A wheelset on track, SI units (paper Table 1 and eqs. (14)-(15)).
 
     The defaults are the paper's Table 1 wheelset (Wickens 2005): the terms the
@@ -119,11 +120,6 @@ class WheelsetParams(ParameterSet):
     track_curvature: float = 0.0
     cant: float = 0.0
     name: str = "table1"
-
-    TABLE = "wheelset"
-    DESCRIPTION = "wheelset fields"
-    FIELDS = WHEELSET_FIELDS
-    OTHER_FIELDS = ("name",)
 
     def __post_init__(self):
         self.check_fields()

@@ -45,7 +45,8 @@ TRACK_FIELDS: dict[str, FieldSpec] = {
 
 
 @dataclass(frozen=True)
-class WheelsetTrack(ParameterSet):
+class WheelsetTrack(ParameterSet, table="profiles", fields=TRACK_FIELDS,
+                    other_fields=("wheel", "rail", "wheel_right", "rail_right", "rail_centre_spacing")):
     """Wheel and rail profiles of a wheelset on straight track.
 
     Attributes
@@ -90,10 +91,6 @@ class WheelsetTrack(ParameterSet):
     rail_step: float = 0.01 * MM
     secondary_separation: float = 2.0 * MM
     rail_centre_spacing: float | None = None
-
-    TABLE = "profiles"
-    FIELDS = TRACK_FIELDS
-    OTHER_FIELDS = ("wheel", "rail", "wheel_right", "rail_right", "rail_centre_spacing")
 
     def __post_init__(self):
         self.check_fields()
