@@ -1,6 +1,7 @@
 """Parameter sets (frozen dataclasses), TOML load/save, validation and presets."""
 
 from railstab.params.analysis import ANALYSIS_FIELDS, AnalysisSettings
+from railstab.params.base import ParameterSet
 from railstab.params.config import (
     DEFAULT_PRESET,
     Config,
@@ -18,6 +19,7 @@ __all__ = [
     "Config",
     "DEFAULT_PRESET",
     "FieldSpec",
+    "ParameterSet",
     "WHEELSET_FIELDS",
     "WheelsetParams",
     "list_presets",
