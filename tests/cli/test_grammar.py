@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import argparse
 import json
 
 import pytest
 
-from railstab.cli import build_parser, main
+from railstab.cli import build_parser, commands, main
 
 
 def _simulate_linear(tmp_path, *options):
@@ -96,24 +95,14 @@ def test_quiet_is_accepted_and_leaves_stderr_empty(tmp_path, capsys, argv):
     assert printed.err == "" and printed.out  # the results still print
 
 
-def _commands(parser, prefix=()):
-    """(command words, parser) of every runnable command."""
-    subcommands = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
-    if not subcommands:
-        yield prefix, parser
-    for action in subcommands:
-        for name, sub in action.choices.items():
-            yield from _commands(sub, (*prefix, name))
-
-
 # Commands that compute no numbers: they list, copy or plot what exists.
 WITHOUT_JSON = {("presets",), ("config", "show"), ("config", "check"), ("report",), ("sweep-plot",)}
 
 
 def test_every_command_takes_quiet_and_every_computing_command_json():
-    commands = dict(_commands(build_parser()))
-    assert len(commands) >= 15  # the walk found the nested commands (simulate linear, profile conicity...)
-    for words, parser in commands.items():
+    found = dict(commands(build_parser()))
+    assert len(found) >= 15  # the walk found the nested commands (simulate linear, profile conicity...)
+    for words, parser in found.items():
         options = {option for action in parser._actions for option in action.option_strings}
         assert "--quiet" in options, words
         assert ("--json" in options) != (words in WITHOUT_JSON), words

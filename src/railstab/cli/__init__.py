@@ -35,7 +35,7 @@ EXIT_INTERRUPTED = 130
 
 def build_parser() -> argparse.ArgumentParser:
     """The full argument parser with every registered sub-command."""
-    from railstab.cli.common import RailstabParser  # one-line errors, "did you mean" for commands
+    from railstab.cli.common import RailstabParser, add_quiet_argument  # one-line errors, "did you mean"
 
     parser = RailstabParser(
         prog="railstab",
@@ -48,7 +48,19 @@ def build_parser() -> argparse.ArgumentParser:
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     for module_name in COMMAND_MODULES:
         importlib.import_module(module_name).register(subparsers)
+    for _, command in commands(parser):  # one meaning of --quiet, in every command
+        add_quiet_argument(command)
     return parser
+
+
+def commands(parser: argparse.ArgumentParser, words: tuple = ()):
+    """Yield (command words, parser) of every runnable command below ``parser``, e.g. (("simulate", "linear"), ...)."""
+    groups = [action for action in parser._actions if isinstance(action, argparse._SubParsersAction)]
+    if not groups:
+        yield words, parser
+    for group in groups:
+        for name, sub in group.choices.items():
+            yield from commands(sub, (*words, name))
 
 
 def main(argv: list[str] | None = None) -> int:

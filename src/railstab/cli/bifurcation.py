@@ -6,7 +6,7 @@ import dataclasses
 import sys
 
 from railstab.cli.common import (
-    add_config_arguments, add_out_argument, add_quiet_argument, check_out, config_from_args, option_type, print_json,
+    add_config_arguments, add_out_argument, check_out, config_from_args, option_type, print_json,
     shown_folder,
 )
 from railstab.creep.names import LAW_NAMES
@@ -27,7 +27,6 @@ def register(subparsers) -> None:
     parser.add_argument("--creep-law", choices=sorted(LAW_NAMES), default=None, help="creep law (default SHE)")
     add_out_argument(parser, "bifurcation")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
-    add_quiet_argument(parser)
     parser.set_defaults(func=run_bifurcation)
 
 

@@ -6,24 +6,21 @@ import shutil
 import sys
 import textwrap
 
-from railstab.cli.common import add_config_arguments, add_quiet_argument, config_from_args
+from railstab.cli.common import add_config_arguments, config_from_args
 from railstab.params import list_presets, preset_summary
 
 
 def register(subparsers) -> None:
     presets = subparsers.add_parser("presets", help="list the presets shipped with railstab")
-    add_quiet_argument(presets)
     presets.set_defaults(func=run_presets)
 
     config = subparsers.add_parser("config", help="print or check a configuration")
     config_sub = config.add_subparsers(dest="config_command", metavar="ACTION", required=True)
     show = config_sub.add_parser("show", help="print an editable TOML config (a preset or a file)")
     add_config_arguments(show)
-    add_quiet_argument(show)
     show.set_defaults(func=run_show)
     check = config_sub.add_parser("check", help="validate a config file and report problems")
     add_config_arguments(check)
-    add_quiet_argument(check)
     check.set_defaults(func=run_check)
 
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from railstab.cli.common import (
-    add_out_argument, add_quiet_argument, check_out, option_number, option_radius, printed_json, shown_folder,
+    add_out_argument, check_out, option_number, option_radius, printed_json, shown_folder,
     staged_out,
 )
 from railstab.creep.curves import DIRECTIONS, creep_curves
@@ -49,7 +49,6 @@ def register(subparsers) -> None:
                             "(the Carter setting; --f11 and --f22 together replace Kalker's table)")
     add_out_argument(parser, "creep-curve")
     parser.add_argument("--json", action="store_true", help="print the summary (as in summary.json) as JSON")
-    add_quiet_argument(parser)
     parser.set_defaults(func=run_creep_curve)
 
 

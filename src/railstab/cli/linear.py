@@ -8,7 +8,7 @@ import math
 
 from railstab.analysis.linear_study import response_classification
 from railstab.cli.common import (
-    SPEED_OPTION, add_config_arguments, add_out_argument, add_quiet_argument, check_out, config_from_args,
+    SPEED_OPTION, add_config_arguments, add_out_argument, check_out, config_from_args,
     option_number, printed_json, shown_folder, staged_out,
 )
 from railstab.io import write_csv_atomic, write_json_atomic
@@ -33,7 +33,6 @@ def register(subparsers) -> None:
     analyze.add_argument("--skip-ws", action="store_true",
                          help="skip the nonlinear 3D models WS01-WS04 (about 10 s, plus ~50 s of "
                               "compilation on the first run)")
-    add_quiet_argument(analyze)
     analyze.add_argument("--json", action="store_true", help="print the results (as in results.json) as JSON on "
                                                              "stdout instead of the summary lines")
     analyze.set_defaults(func=run_analyze)
@@ -44,7 +43,6 @@ def register(subparsers) -> None:
                       help="closed-form (Routh-Hurwitz), brent (scan + Brent) or sweep (the paper's 0.01 m/s steps)")
     crit.add_argument("--model", choices=MODELS, default="full", help="Carter's eqs. (14)-(15), (16)-(17) or (18)-(19)")
     crit.add_argument("--json", action="store_true", help="print JSON")
-    add_quiet_argument(crit)
     crit.set_defaults(func=run_critical_speed)
 
     eigen = subparsers.add_parser("eigen", help="eigenvalues, modes and stability at one speed")
@@ -52,7 +50,6 @@ def register(subparsers) -> None:
     eigen.add_argument("--speed", required=True, type=SPEED_OPTION, help="forward speed V [m/s], > 0")
     eigen.add_argument("--model", choices=MODELS, default="full")
     eigen.add_argument("--json", action="store_true", help="print JSON")
-    add_quiet_argument(eigen)
     eigen.set_defaults(func=run_eigen)
 
     simulate = subparsers.add_parser("simulate", help="time simulation (linear; nonlinear where available)")
@@ -72,7 +69,6 @@ def register(subparsers) -> None:
     linear.add_argument("--dt", dest="output_step", type=output_step, help=argparse.SUPPRESS)
     linear.add_argument("--method", choices=RESPONSE_METHODS, default="exact")
     linear.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
-    add_quiet_argument(linear)
     add_out_argument(linear, "simulate linear")
     linear.set_defaults(func=run_simulate_linear)
     for module_name in SIMULATE_MODULES:

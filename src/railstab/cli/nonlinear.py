@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from railstab.cli.common import (
-    OrderedPair, add_out_argument, add_quiet_argument, check_out, config_from_args, option_number, print_json,
+    OrderedPair, add_out_argument, check_out, config_from_args, option_number, print_json,
     printed_json, shown_folder, staged_out,
 )
 from railstab.dynamics.params import (
@@ -42,7 +42,6 @@ def _add_common(parser, model_help: str, command: str) -> None:
     parser.add_argument("--dt", default=None, type=option_number("--dt", spec=NONLINEAR_FIELDS["time_step"]),
                         help="integration time step [s] (default: the config's)")
     add_out_argument(parser, command)
-    add_quiet_argument(parser)
     parser.add_argument("--json", action="store_true",
                         help="print the summary as JSON on stdout instead of the summary lines")
     parser.add_argument("--no-parquet", action="store_true", help="write CSV only")

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from railstab.cli.common import (
-    add_config_arguments, add_out_argument, add_quiet_argument, check_out, config_from_args, option_number,
+    add_config_arguments, add_out_argument, check_out, config_from_args, option_number,
     option_type, print_json, staged_out,
 )
 from railstab.errors import RailstabInputError
@@ -70,7 +70,6 @@ def _add_track_arguments(parser, command: str) -> None:
                         help="cut-off wavelength [m] for smoothing CSV profiles (default none)")
     add_out_argument(parser, command, default=False)
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
-    add_quiet_argument(parser)
 
 
 def _track_field(name: str):

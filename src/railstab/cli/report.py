@@ -6,7 +6,6 @@ import argparse
 import sys
 from pathlib import Path
 
-from railstab.cli.common import add_quiet_argument
 from railstab.io import output_file
 
 
@@ -20,7 +19,6 @@ def register(subparsers) -> None:
                              "the one file of a results folder that is updated, not the whole folder)")
     # The former spelling, a file name, kept for one release.
     report.add_argument("--output", default=None, metavar="FILE", help=argparse.SUPPRESS)
-    add_quiet_argument(report)
     report.set_defaults(func=run_report)
 
 

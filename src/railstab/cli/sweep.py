@@ -7,7 +7,7 @@ import math
 
 from railstab.analysis.designs import DISTRIBUTIONS, SAMPLING_METHODS
 from railstab.analysis.sweep_evaluators import available_analyses, get_evaluator
-from railstab.cli.common import add_config_arguments, add_quiet_argument, config_from_args, option_number, print_json
+from railstab.cli.common import add_config_arguments, config_from_args, option_number, print_json
 from railstab.errors import RailstabInputError
 from railstab.io import check_output_path
 
@@ -60,7 +60,6 @@ def register(subparsers) -> None:
     tls.add_argument("--tls-cert", metavar="PEM", help="this client's certificate")
     tls.add_argument("--tls-key", metavar="PEM", help="this client's private key")
     sweep.add_argument("--overwrite", action="store_true", help="replace the sweep found in --out")
-    add_quiet_argument(sweep)
     sweep.add_argument("--no-progress", dest="quiet", action="store_true", help=argparse.SUPPRESS)
     sweep.add_argument("--plots", metavar="DIR", help="write figures (stability map / histogram / sensitivities)")
     sweep.add_argument("--value", default=None, help="output column of the figures (default: the first output)")
@@ -71,7 +70,6 @@ def register(subparsers) -> None:
     plot.add_argument("results", metavar="RESULTS", help="the --out folder of a sweep")
     plot.add_argument("--out", default=None, help="figure folder (default RESULTS_plots)")
     plot.add_argument("--value", default=None, help="output column (default: the first output)")
-    add_quiet_argument(plot)
     plot.set_defaults(func=run_sweep_plot)
 
 
