@@ -26,7 +26,8 @@ from railstab.analysis.bifurcation import (
 )
 from railstab.dynamics.carter_nonlinear import FLANGE_FIELDS, FlangedWheelset, FlangedWheelsetSystem
 from railstab.errors import RailstabInputError
-from railstab.params.fields import FieldSpec, resolve_name, validate_fields
+from railstab.params.base import ParameterSet
+from railstab.params.fields import FieldSpec, resolve_name
 from railstab.params.limits import check_memory
 
 #: Memory of one ramp-down speed: the speed, amplitude and decay ratio, and a final
@@ -55,7 +56,7 @@ SETTINGS_FIELDS: dict[str, FieldSpec] = {
 
 
 @dataclass(frozen=True)
-class BifurcationSettings:
+class BifurcationSettings(ParameterSet, table="bifurcation", fields=SETTINGS_FIELDS):
     """Speeds and numerics of the bifurcation analysis (``[bifurcation]`` table)."""
 
     speed_min: float = 40.0
@@ -68,8 +69,7 @@ class BifurcationSettings:
     max_orbits: int = 120
 
     def __post_init__(self):
-        validate_fields(self, SETTINGS_FIELDS, "bifurcation.")
-        object.__setattr__(self, "max_orbits", int(self.max_orbits))
+        self.check_fields()
         if self.speed_max <= self.speed_min:
             raise RailstabInputError("bifurcation.speed_max", self.speed_max,
                                      f"a speed > speed_min = {self.speed_min:g} m/s")

@@ -79,6 +79,20 @@ def print_json(data) -> None:
     sys.stdout.write(dumps_json(data))
 
 
+def printed_json(args, summary) -> bool:
+    """Print ``summary`` as JSON under ``--json`` (then no summary lines follow); True if it did."""
+    if args.json:
+        print_json(summary)
+    return args.json
+
+
+def add_quiet_argument(parser) -> None:
+    """``--quiet``, the same in every command: nothing on stderr but errors; the results still print."""
+    parser.add_argument("--quiet", action="store_true",
+                        help="no progress bars, phase lines or notices on stderr (the results still print on "
+                             "stdout; --json for them as JSON)")
+
+
 class OptionError(argparse.ArgumentTypeError):
     """A bad option value; its text is that of the :class:`RailstabInputError` it wraps."""
 

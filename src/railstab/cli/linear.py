@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import argparse
 import math
 
 from railstab.analysis.linear_study import response_classification
 from railstab.cli import nonlinear as nonlinear_commands
 from railstab.cli.common import (
-    SPEED_OPTION, add_config_arguments, add_out_argument, check_out, config_from_args, option_number, print_json,
-    shown_folder, staged_out,
+    SPEED_OPTION, add_config_arguments, add_out_argument, check_out, config_from_args,
+    option_number, printed_json, shown_folder, staged_out,
 )
 from railstab.io import write_csv_atomic, write_json_atomic
 from railstab.linear import METHODS, MODELS, critical_speed, eigen_analysis, linear_response
@@ -32,7 +33,8 @@ def register(subparsers) -> None:
     analyze.add_argument("--skip-ws", action="store_true",
                          help="skip the nonlinear 3D models WS01-WS04 (about 10 s, plus ~50 s of "
                               "compilation on the first run)")
-    analyze.add_argument("--quiet", action="store_true", help="no progress bars or phase lines on stderr")
+    analyze.add_argument("--json", action="store_true", help="print the results (as in results.json) as JSON on "
+                                                             "stdout instead of the summary lines")
     analyze.set_defaults(func=run_analyze)
 
     crit = subparsers.add_parser("critical-speed", help="critical speed by Lyapunov's first method")
@@ -59,9 +61,14 @@ def register(subparsers) -> None:
                         type=option_number("--y0", spec=ANALYSIS_FIELDS["initial_lateral_offset"]))
     linear.add_argument("--duration", default="5", help="duration [s] (default 5)",
                         type=option_number("--duration", spec=ANALYSIS_FIELDS["duration"]))
-    linear.add_argument("--dt", default="0.001", help="output time step [s] (default 0.001)",
-                        type=option_number("--dt", spec=ANALYSIS_FIELDS["output_step"]))
+    output_step = option_number("--output-step", spec=ANALYSIS_FIELDS["output_step"])
+    linear.add_argument("--output-step", default="0.001", type=output_step,
+                        help="sampling interval of the written response [s] (default 0.001; the exact "
+                             "response has no integration step)")
+    # --dt names the integration step in every other command; here it was the output step.
+    linear.add_argument("--dt", dest="output_step", type=output_step, help=argparse.SUPPRESS)
     linear.add_argument("--method", choices=RESPONSE_METHODS, default="exact")
+    linear.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
     add_out_argument(linear, "simulate linear")
     linear.set_defaults(func=run_simulate_linear)
     for module in SIMULATE_MODULES:
@@ -73,9 +80,12 @@ def run_analyze(args) -> int:
 
     config = config_from_args(args)
     check_out(args)
-    print(header_line(config), flush=True)
+    if not args.json:
+        print(header_line(config), flush=True)
     result = analyze(config, skip_nonlinear=args.skip_nonlinear, skip_ws=args.skip_ws, progress=not args.quiet)
     files = result.write(args.out, figures=not args.no_figures, progress=not args.quiet, command=args.out_command)
+    if printed_json(args, result.to_dict()):
+        return 0
     print(result.summary(header=False))
     count = sum(len(v) for v in files.values())
     print(f"  wrote {count} files to {shown_folder(args.out)} (results.json, CSV, PNG, report.html)")
@@ -89,8 +99,7 @@ def run_critical_speed(args) -> int:
     s = config.analysis
     result = critical_speed(config.wheelset, method=args.method, model=args.model, speed_min=s.speed_min,
                             speed_max=s.speed_max, points=max(s.scan_points, 50), increment=s.sweep_step)
-    if args.json:
-        print_json(result.to_dict())
+    if printed_json(args, result.to_dict()):
         return 0
     print(f"critical speed  {format_speed(result.speed)}  [{result.method}, model {args.model}]")
     print(f"hunting         {result.frequency:.4f} Hz, wavelength {result.wavelength:.3f} m "
@@ -104,8 +113,7 @@ def run_critical_speed(args) -> int:
 def run_eigen(args) -> int:
     config = config_from_args(args)
     result = eigen_analysis(config.wheelset, args.speed, model=args.model)
-    if args.json:
-        print_json(result.to_dict())
+    if printed_json(args, result.to_dict()):
         return 0
     print(f"V = {result.speed:g} m/s: {result.classification} (max Re λ = {result.max_real_part:+.6g} 1/s)")
     print(f"{'eigenvalue [1/s]':>32s} {'f [Hz]':>9s} {'zeta':>9s}  mode (y : psi)")
@@ -118,8 +126,8 @@ def run_eigen(args) -> int:
 
 def run_simulate_linear(args) -> int:
     config = config_from_args(args)
-    speed, duration, step, y0 = args.speed, args.duration, args.dt, args.y0
-    check_time_steps("--dt", step, duration, step, what="output samples", limit=MAX_OUTPUT_SAMPLES)
+    speed, duration, step, y0 = args.speed, args.duration, args.output_step, args.y0
+    check_time_steps("--output-step", step, duration, step, what="output samples", limit=MAX_OUTPUT_SAMPLES)
     check_out(args)
     response = linear_response(config.wheelset, speed, x0=[y0, 0, 0, 0], duration=duration, step=step,
                                method=args.method)
@@ -133,11 +141,13 @@ def run_simulate_linear(args) -> int:
     with staged_out(args) as stage:
         write_csv_atomic(stage / f"{stem}.csv", response.columns())
         save_figure(response_figure(response, classification), stage / f"{stem}.png")
-        write_json_atomic(stage / f"{stem}.json", {
+        summary = {
             "speed_m_s": speed, "method": args.method, "classification": classification,
             "max_real_part_1_s": eig.max_real_part, "y0_m": y0, "duration_s": duration,
             "final_lateral_m": float(response.lateral[-1]),
-        })
-    print(f"V = {speed:g} m/s ({classification}): y({duration:g} s) = {response.lateral[-1] * 1e3:+.4f} mm; "
-          f"wrote {shown_folder(args.out)}{stem}.csv, .png, .json")
+        }
+        write_json_atomic(stage / f"{stem}.json", summary)
+    if not printed_json(args, summary):
+        print(f"V = {speed:g} m/s ({classification}): y({duration:g} s) = {response.lateral[-1] * 1e3:+.4f} mm; "
+              f"wrote {shown_folder(args.out)}{stem}.csv, .png, .json")
     return 0

@@ -7,8 +7,8 @@ import math
 import numpy as np
 
 from railstab.cli.common import (
-    add_config_arguments, add_out_argument, check_out, config_from_args, option_number, option_type, print_json,
-    staged_out,
+    add_config_arguments, add_out_argument, check_out, config_from_args, option_number,
+    option_type, print_json, staged_out,
 )
 from railstab.errors import RailstabInputError
 from railstab.io import write_csv_atomic, write_json_atomic
