@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from railstab.analysis.designs import parse_grid
+from railstab.analysis.sweep.designs import parse_grid
 from railstab.cli.bifurcation import parse_speeds
 from railstab.errors import RailstabInputError
 from railstab.params.ranges import parse_range

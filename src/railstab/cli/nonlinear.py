@@ -123,7 +123,7 @@ def _params(config, args, continue_on=()):
 
 
 def _simulate(config, params, args):
-    """The conical model, or with a ``[profiles]`` table the real profiles (railstab.profiles.nonlinear)."""
+    """The conical model, or with a ``[profiles]`` table the real profiles (railstab.dynamics.profiled)."""
     from railstab.main_job import announce, announce_compilation
     from railstab.dynamics.kernel import run_steps
     from railstab.dynamics.simulation import simulate

@@ -12,7 +12,7 @@ from railstab.errors import RailstabInputError
 from railstab.io import check_output_path
 
 #: Upper limit of ``--samples`` and ``--batch-size``: the memory budget of the
-#: design space (railstab.analysis.designs) is the finer limit.
+#: design space (railstab.analysis.sweep.designs) is the finer limit.
 _MAX_COUNT = 10**12
 
 _PARAM_HELP = ("a varied parameter, repeatable: NAME=a:b:n (n points from a to b; a:b:n:log for "
