@@ -81,17 +81,15 @@ class ContactPair:
 
 
 def pair_table(pairs) -> np.ndarray:
-    """The kernel's pair table (n, PAIR_SIZE) (layout ``P_*`` of :mod:`railstab.dynamics.kernel`)."""
-    table = np.zeros((len(pairs), K.PAIR_SIZE))
-    for k, pair in enumerate(pairs):
-        table[k, K.P_T_WHEEL:K.P_T_RAIL + 1] = pair.guess
-        table[k, K.P_WHEEL] = K.WHEEL_LEFT if pair.wheel == "left" else K.WHEEL_RIGHT
-        table[k, K.P_RAIL] = pair.rail
-        table[k, K.P_ROLE] = K.ROLE_TREAD if pair.role == "tread" else K.ROLE_FLANGE
-        table[k, K.P_WINDOW] = pair.window
-        table[k, K.P_PIECE] = 1.0 if pair.piece else 0.0
-        table[k, K.P_WINDOW_HI] = pair.window_hi
-        table[k, K.P_FULL_LO], table[k, K.P_FULL_HI] = pair.full_range
+    """The kernel's pair table: one row per pair, layout :data:`railstab.dynamics.kernel.PAIR`."""
+    table = np.zeros((len(pairs), K.PAIR.size))
+    for row, pair in zip(table, pairs):
+        t_wheel, dt_wheel, t_rail = pair.guess
+        K.PAIR.pack(row, t_wheel=t_wheel, dt_wheel=dt_wheel, t_rail=t_rail,
+                    wheel=K.WHEEL_LEFT if pair.wheel == "left" else K.WHEEL_RIGHT, rail=pair.rail,
+                    role=K.ROLE_TREAD if pair.role == "tread" else K.ROLE_FLANGE, window=pair.window,
+                    piece=1.0 if pair.piece else 0.0, window_hi=pair.window_hi,
+                    full_lo=pair.full_range[0], full_hi=pair.full_range[1])
     return table
 
 #: Local-solver settings: step tolerance [m], iterations per attempt, range band

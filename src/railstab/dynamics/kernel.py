@@ -53,16 +53,18 @@ from numba import njit
 from railstab.contact.kernels import layout as L
 from railstab.contact.kernels import source_digest as contact_source_digest
 from railstab.contact.kernels.laws import contact_step
+from railstab.contact.kernels.linalg import cross
 from railstab.creep.kinematics import creepages_kernel
 from railstab.creep.laws import law_forces, scale_with_load
 from railstab.dynamics import events as E
 from railstab.dynamics import outputs as O
+from railstab.dynamics.records import Field, Layout
 from railstab.dynamics.rigid_body import free_rotation_inplace
 from railstab.dynamics.rotation import yaw_roll_spin
 from railstab.numba_cache import refresh_cache, sources_digest
 
 #: Modules of this package whose numba functions are called across files.
-_KERNEL_SOURCES = ("kernel.py", "rigid_body.py", "rotation.py", "events.py", "outputs.py")
+_KERNEL_SOURCES = ("kernel.py", "records.py", "rigid_body.py", "rotation.py", "events.py", "outputs.py")
 
 
 def _refresh_numba_cache() -> None:
@@ -81,66 +83,90 @@ def _refresh_numba_cache() -> None:
 
 _refresh_numba_cache()
 
-# --- state vector --------------------------------------------------------
-ST_T = 0        #: time [s]
-ST_POS = 1      #: 3 slots: centre of the axle [m]
-ST_VEL = 4      #: 3 slots: its velocity [m/s]
-ST_Q = 7        #: 9 slots: rotation matrix body -> global, row major
-ST_PI = 16      #: 3 slots: spatial angular momentum [N m s]
-ST_SPIN = 19    #: spin angle about the axle, unwrapped (time integral of the spin rate) [rad]
-STATE_SIZE = 20
+#: The body state: time, pose, velocity, angular momentum and the unwrapped spin angle.
+STATE = Layout("state", (
+    Field("time", 1, "s", "time t"),
+    Field("position", 3, "m", "centre of the axle, global"),
+    Field("velocity", 3, "m/s", "its velocity"),
+    Field("rotation", 9, "-", "rotation matrix Q body -> global, row major"),
+    Field("momentum", 3, "N m s", "spatial angular momentum pi = Q I Q^T omega"),
+    Field("spin", 1, "rad", "spin angle about the axle, unwrapped (time integral of the spin rate)"),
+))
 
-# --- model vector --------------------------------------------------------
-M_MASS = 0          #: m [kg]
-M_INERTIA = 1       #: 3 slots: I_x, I_y, I_z [kg m^2]
-M_LOAD = 4          #: downward load on the axle [N]
-M_GRAVITY = 5       #: g [m/s^2]
-M_SPEED = 6         #: V [m/s]
-M_KY = 7            #: lateral suspension stiffness [N/m]
-M_KPSI = 8          #: yaw suspension stiffness [N m/rad]
-M_DT = 9            #: time step [s]
-M_Y_CLIMB = 10      #: |y| beyond which a wheel has climbed its flange [m]
-M_Y_FALL = 11       #: |y| beyond which a wheel has left its tread [m]
-M_RISE = 12         #: rise of a wheel above its settled height meaning derailment [m]
-M_Z_REF = 13        #: settled height of the axle centre [m]
-M_HALF = 14         #: l [m]
-#: slot 15 is unused (the flank window is per pair now: ``P_WINDOW``)
-M_CY = 16           #: lateral suspension damping [N s/m]
-M_CPSI = 17         #: yaw suspension damping [N m s/rad]
-M_BUMP_CLEARANCE = 18  #: lateral play before the bump stop acts [m]
-M_BUMP_K = 19       #: bump-stop stiffness beyond the clearance [N/m] (0: none)
-M_TANGENTIAL = 20   #: tangential law: TANGENTIAL_PENALTY or TANGENTIAL_CREEP
-M_CREEP_LAW = 21    #: creep law code (railstab.creep.names.LAW_*)
-M_MU = 22           #: friction coefficient of the creep law [-]
-M_CREEP_N = 23      #: reference normal force of a, b and the f's [N]
-M_CREEP_A = 24      #: 2 slots: contact-ellipse semi-axes a, b at M_CREEP_N [m]
-M_CREEP_F = 26      #: 4 slots: f11, f22 [N], f23 [N m], f33 [N m^2] at M_CREEP_N
-M_CREEP_FOLLOWS = 30  #: 1: a, b and the f's scale with the normal force (Hertz), 0: constant
-M_CREEP_OPT = 31    #: 4 slots: options of the creep law (railstab.creep.laws)
-M_KZ = 35           #: vertical suspension stiffness [N/m]
-M_CZ = 36           #: vertical suspension damping [N s/m]
-M_KPHI = 37         #: roll suspension stiffness [N m/rad]
-M_CPHI = 38         #: roll suspension damping [N m s/rad]
-M_Z_FRAME = 39      #: axle height at which the vertical spring is unloaded [m]
-MODEL_SIZE = 40
+#: The body, its suspension to a frame moving at V, the run and the creep law.
+MODEL = Layout("model", (
+    Field("mass", 1, "kg", "m"),
+    Field("inertia", 3, "kg m^2", "principal inertias I_x, I_y (axle), I_z"),
+    Field("load", 1, "N", "downward load on the axle"),
+    Field("gravity", 1, "m/s^2", "g"),
+    Field("speed", 1, "m/s", "forward speed V"),
+    Field("lateral_stiffness", 1, "N/m", "k_y"),
+    Field("yaw_stiffness", 1, "N m/rad", "k_psi"),
+    Field("time_step", 1, "s", "h"),
+    Field("y_climb", 1, "m", "|y| beyond which a wheel has climbed its flange"),
+    Field("y_fall", 1, "m", "|y| beyond which a wheel has left its tread"),
+    Field("rise", 1, "m", "rise of a wheel above its settled height meaning derailment"),
+    Field("z_ref", 1, "m", "settled height of the axle centre"),
+    Field("half_spacing", 1, "m", "l, half the contact-point spacing"),
+    Field("lateral_damping", 1, "N s/m", "c_y"),
+    Field("yaw_damping", 1, "N m s/rad", "c_psi"),
+    Field("bump_clearance", 1, "m", "lateral play before the bump stop acts"),
+    Field("bump_stiffness", 1, "N/m", "bump-stop stiffness beyond the clearance (0: none)"),
+    Field("tangential", 1, "-", "tangential law: TANGENTIAL_PENALTY or TANGENTIAL_CREEP"),
+    Field("creep_law", 1, "-", "creep law code (railstab.creep.names.LAW_*)"),
+    Field("friction", 1, "-", "friction coefficient mu of the creep law"),
+    Field("creep_load", 1, "N", "normal force at which a, b and the f's are given"),
+    Field("semi_axes", 2, "m", "contact-ellipse semi-axes a, b at creep_load"),
+    Field("creep_coefficients", 4, "N, N, N m, N m^2", "f11, f22, f23, f33 at creep_load"),
+    Field("follows_load", 1, "-", "1: a, b and the f's scale with the normal force (Hertz), 0: constant"),
+    Field("creep_options", 4, "-", "options of the creep law (railstab.creep.laws)"),
+    Field("vertical_stiffness", 1, "N/m", "k_z"),
+    Field("vertical_damping", 1, "N s/m", "c_z"),
+    Field("roll_stiffness", 1, "N m/rad", "k_phi"),
+    Field("roll_damping", 1, "N m s/rad", "c_phi"),
+    Field("z_frame", 1, "m", "axle height at which the vertical spring is unloaded"),
+))
+
+#: One row of the pair table per wheel-rail link (wheel part = body A, rail = body B, fixed).
+PAIR = Layout("pair", (
+    Field("t_wheel", 1, "m", "first guess: wheel profile parameter at y = 0"),
+    Field("dt_wheel", 1, "-", "first guess: its derivative with respect to y"),
+    Field("t_rail", 1, "m", "first guess: rail profile parameter"),
+    Field("wheel", 1, "-", "wheel of the pair: WHEEL_LEFT or WHEEL_RIGHT"),
+    Field("rail", 1, "-", "row of the pair's rail in the rail surfaces"),
+    Field("role", 1, "-", "ROLE_TREAD or ROLE_FLANGE"),
+    Field("window", 1, "m", "broad phase: solved while window < side * y < window_hi (side +1 left, -1 right)"),
+    Field("piece", 1, "-", "1: one of several pieces of a wheel profile (see _no_own_contact), 0: not"),
+    Field("window_hi", 1, "m", "upper end of the broad-phase window (+inf: none)"),
+    Field("full_lo", 1, "m", "profile pieces: wheel parameter where the full contact stiffness starts"),
+    Field("full_hi", 1, "m", "... and ends (see piece_weight; -inf / +inf: everywhere)"),
+))
+
+# Offsets the kernels read (numba folds these module-level ints into the code).
+ST_T, ST_POS, ST_VEL = STATE["time"], STATE["position"], STATE["velocity"]
+ST_Q, ST_PI, ST_SPIN = STATE["rotation"], STATE["momentum"], STATE["spin"]
+STATE_SIZE = STATE.size
+
+M_MASS, M_INERTIA, M_LOAD, M_GRAVITY = MODEL["mass"], MODEL["inertia"], MODEL["load"], MODEL["gravity"]
+M_SPEED, M_DT, M_HALF = MODEL["speed"], MODEL["time_step"], MODEL["half_spacing"]
+M_KY, M_CY, M_KPSI, M_CPSI = (MODEL["lateral_stiffness"], MODEL["lateral_damping"], MODEL["yaw_stiffness"],
+                              MODEL["yaw_damping"])
+M_KZ, M_CZ, M_KPHI, M_CPHI = (MODEL["vertical_stiffness"], MODEL["vertical_damping"], MODEL["roll_stiffness"],
+                              MODEL["roll_damping"])
+M_Z_FRAME, M_BUMP_CLEARANCE, M_BUMP_K = MODEL["z_frame"], MODEL["bump_clearance"], MODEL["bump_stiffness"]
+M_Y_CLIMB, M_Y_FALL, M_RISE, M_Z_REF = MODEL["y_climb"], MODEL["y_fall"], MODEL["rise"], MODEL["z_ref"]
+M_TANGENTIAL, M_CREEP_LAW, M_MU = MODEL["tangential"], MODEL["creep_law"], MODEL["friction"]
+M_CREEP_N, M_CREEP_A, M_CREEP_F = MODEL["creep_load"], MODEL["semi_axes"], MODEL["creep_coefficients"]
+M_CREEP_FOLLOWS, M_CREEP_OPT = MODEL["follows_load"], MODEL["creep_options"]
+MODEL_SIZE = MODEL.size
+
+P_T_WHEEL, P_DT_WHEEL, P_T_RAIL = PAIR["t_wheel"], PAIR["dt_wheel"], PAIR["t_rail"]
+P_WHEEL, P_RAIL, P_ROLE, P_PIECE = PAIR["wheel"], PAIR["rail"], PAIR["role"], PAIR["piece"]
+P_WINDOW, P_WINDOW_HI, P_FULL_LO, P_FULL_HI = PAIR["window"], PAIR["window_hi"], PAIR["full_lo"], PAIR["full_hi"]
+PAIR_SIZE = PAIR.size
 
 TANGENTIAL_PENALTY = 0  #: Coulomb-penalty law of railstab.contact (the paper's)
 TANGENTIAL_CREEP = 1    #: creep law of railstab.creep at the master-master contact point
-
-# --- pair table: one row per contact pair (the ``guess`` argument) -------------
-P_T_WHEEL = 0   #: first guess: wheel profile parameter at y = 0 [m]
-P_DT_WHEEL = 1  #: first guess: its derivative with respect to y [-]
-P_T_RAIL = 2    #: first guess: rail profile parameter [m]
-P_WHEEL = 3     #: wheel of the pair: WHEEL_LEFT or WHEEL_RIGHT
-P_RAIL = 4      #: row of the pair's rail in ``rails``
-P_ROLE = 5      #: ROLE_TREAD or ROLE_FLANGE
-P_WINDOW = 6    #: broad phase: the pair is solved while window < side * y < window_hi
-                #: (side +1 left, -1 right) [m]
-P_PIECE = 7     #: 1: one of several pieces of a wheel profile (see :func:`_no_own_contact`), 0: not
-P_WINDOW_HI = 8  #: upper end of the broad-phase window [m] (+inf: none)
-P_FULL_LO = 9   #: profile pieces: wheel parameter where the full contact stiffness starts [m]
-P_FULL_HI = 10  #: ... and ends [m] (see :func:`piece_weight`; -inf / +inf: everywhere)
-PAIR_SIZE = 11
 
 #: Local-solver budget of a profile piece's search for its own contact from the
 #: geometric guess (Newton iterations per attempt, first-guess grid): the guess is
@@ -168,13 +194,6 @@ N_PAIRS = 4
 def unpack_rotation(state):
     """Rotation matrix Q from the state vector (a view: writes go to the state)."""
     return state[ST_Q:ST_Q + 9].reshape(3, 3)
-
-
-@njit(cache=True)
-def _cross_add(r, f, tau):
-    tau[0] += r[1] * f[2] - r[2] * f[1]
-    tau[1] += r[2] * f[0] - r[0] * f[2]
-    tau[2] += r[0] * f[1] - r[1] * f[0]
 
 
 @njit(cache=True)
@@ -422,9 +441,7 @@ def contact_frame(normal, t1, t2):
     norm = math.sqrt(t1[0] ** 2 + t1[1] ** 2 + t1[2] ** 2)
     for i in range(3):
         t1[i] /= norm
-    t2[0] = normal[1] * t1[2] - normal[2] * t1[1]
-    t2[1] = normal[2] * t1[0] - normal[0] * t1[2]
-    t2[2] = normal[0] * t1[1] - normal[1] * t1[0]
+    cross(normal, t1, t2)
 
 
 @njit(cache=True)
@@ -455,8 +472,8 @@ def creep_wrench(pos, vel, omega, model, out):
         out[L.F_FT + i] = f[i]
         out[L.F_FORCE_A + i] += f[i]
         out[L.F_FORCE_B + i] -= f[i]
-    m = np.zeros(3)
-    _cross_add(p - pos, f, m)
+    m = np.empty(3)
+    cross(p - pos, f, m)
     for i in range(3):
         out[L.F_MOMENT_A + i] += m[i] + mz * n[i]
     out[L.F_STICK] = -1.0

@@ -27,21 +27,11 @@ from numba import njit
 
 @njit(cache=True)
 def skew(v):
-    """Skew-symmetric matrix of ``v``: ``skew(v) @ w == cross(v, w)``."""
+    """Skew-symmetric matrix of ``v``: ``skew(v) @ w`` is v x w."""
     out = np.zeros((3, 3))
     out[0, 1], out[0, 2] = -v[2], v[1]
     out[1, 0], out[1, 2] = v[2], -v[0]
     out[2, 0], out[2, 1] = -v[1], v[0]
-    return out
-
-
-@njit(cache=True)
-def cross(a, b):
-    """Cross product of two 3-vectors (allocation-light kernel)."""
-    out = np.empty(3)
-    out[0] = a[1] * b[2] - a[2] * b[1]
-    out[1] = a[2] * b[0] - a[0] * b[2]
-    out[2] = a[0] * b[1] - a[1] * b[0]
     return out
 
 

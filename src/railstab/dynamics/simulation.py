@@ -179,18 +179,16 @@ def contact_creep_law(system: "WheelsetOnRails"):
 
 
 def set_creep_law(system: "WheelsetOnRails", law) -> None:
-    """Write a :class:`railstab.creep.CreepLaw` into the model vector (slots ``M_CREEP_*``)."""
+    """Write a :class:`railstab.creep.CreepLaw` into the model record (its creep fields)."""
     from railstab.dynamics.params import CREEP_LAWS
 
-    m = system.model
-    m[K.M_CREEP_LAW] = CREEP_LAWS.index(law.name)
-    m[K.M_MU] = law.friction
-    m[K.M_CREEP_N] = law.normal_force
-    m[K.M_CREEP_A:K.M_CREEP_A + 2] = law.semi_axis_a, law.semi_axis_b
-    m[K.M_CREEP_F:K.M_CREEP_F + 4] = law.f11, law.f22, law.f23, law.f33
-    m[K.M_CREEP_FOLLOWS] = 1.0 if law.follows_load else 0.0
-    m[K.M_CREEP_OPT:K.M_CREEP_OPT + 4] = 0.0
-    m[K.M_CREEP_OPT:K.M_CREEP_OPT + min(4, law.options.size)] = law.options[:4]
+    options = np.zeros(K.MODEL.width("creep_options"))
+    n = min(options.size, law.options.size)
+    options[:n] = law.options[:n]
+    K.MODEL.pack(system.model, creep_law=CREEP_LAWS.index(law.name), friction=law.friction,
+                 creep_load=law.normal_force, semi_axes=(law.semi_axis_a, law.semi_axis_b),
+                 creep_coefficients=(law.f11, law.f22, law.f23, law.f33),
+                 follows_load=1.0 if law.follows_load else 0.0, creep_options=options)
 
 
 def with_flange_window(system: "WheelsetOnRails", window: float) -> "WheelsetOnRails":
@@ -220,39 +218,28 @@ def _assemble(wheelset, nonlinear: NonlinearParams, geometry) -> "WheelsetOnRail
 
 
 def _model_vector(wheelset, nonlinear: NonlinearParams, y_climb: float, y_fall: float) -> np.ndarray:
-    """Model vector (layout ``M_*``) of the parameters; vertical spring and creep law set later."""
-    model = np.zeros(K.MODEL_SIZE)
-    model[K.M_MASS] = wheelset.mass
-    model[K.M_INERTIA:K.M_INERTIA + 3] = (wheelset.roll_inertia, wheelset.spin_inertia,
-                                          wheelset.yaw_inertia)
-    model[K.M_LOAD] = nonlinear.vertical_load
-    model[K.M_GRAVITY] = nonlinear.gravity
-    model[K.M_SPEED] = nonlinear.speed
-    model[K.M_KY] = wheelset.lateral_stiffness
-    model[K.M_KPSI] = wheelset.yaw_stiffness
-    model[K.M_DT] = nonlinear.time_step
-    model[K.M_Y_CLIMB] = y_climb
-    model[K.M_Y_FALL] = y_fall
-    model[K.M_RISE] = nonlinear.flange_height
-    model[K.M_Z_REF] = wheelset.rolling_radius
-    model[K.M_HALF] = wheelset.half_contact_spacing
-    model[K.M_CY] = nonlinear.lateral_damping
-    model[K.M_CPSI] = nonlinear.yaw_damping
-    model[K.M_BUMP_CLEARANCE] = nonlinear.bump_stop_clearance
-    model[K.M_BUMP_K] = nonlinear.bump_stop_stiffness
-    model[K.M_CZ] = nonlinear.vertical_damping
-    model[K.M_KPHI], model[K.M_CPHI] = nonlinear.roll_stiffness, nonlinear.roll_damping
-    model[K.M_TANGENTIAL] = (K.TANGENTIAL_CREEP if nonlinear.tangential_law == "creep"
-                             else K.TANGENTIAL_PENALTY)
-    return model
+    """Model record (:data:`railstab.dynamics.kernel.MODEL`) of the parameters; vertical spring and
+    creep law set later."""
+    return K.MODEL.pack(
+        mass=wheelset.mass,
+        inertia=(wheelset.roll_inertia, wheelset.spin_inertia, wheelset.yaw_inertia),
+        load=nonlinear.vertical_load, gravity=nonlinear.gravity, speed=nonlinear.speed,
+        lateral_stiffness=wheelset.lateral_stiffness, yaw_stiffness=wheelset.yaw_stiffness,
+        time_step=nonlinear.time_step, y_climb=y_climb, y_fall=y_fall, rise=nonlinear.flange_height,
+        z_ref=wheelset.rolling_radius, half_spacing=wheelset.half_contact_spacing,
+        lateral_damping=nonlinear.lateral_damping, yaw_damping=nonlinear.yaw_damping,
+        bump_clearance=nonlinear.bump_stop_clearance, bump_stiffness=nonlinear.bump_stop_stiffness,
+        vertical_damping=nonlinear.vertical_damping, roll_stiffness=nonlinear.roll_stiffness,
+        roll_damping=nonlinear.roll_damping,
+        tangential=K.TANGENTIAL_CREEP if nonlinear.tangential_law == "creep" else K.TANGENTIAL_PENALTY)
 
 
 def _finish(system: "WheelsetOnRails") -> "WheelsetOnRails":
     """Vertical spring unloaded at the settled height of the centred wheelset (if any)."""
     nonlinear, model = system.nonlinear, system.model
     if nonlinear.vertical_stiffness > 0.0:
-        model[K.M_Z_FRAME] = static_equilibrium(system, 0.0).vertical
-        model[K.M_KZ] = nonlinear.vertical_stiffness
+        K.MODEL.pack(model, z_frame=static_equilibrium(system, 0.0).vertical,
+                     vertical_stiffness=nonlinear.vertical_stiffness)
     return system
 
 
@@ -326,14 +313,10 @@ def make_state(position, yaw, roll, spin_rate, model: np.ndarray, speed: float) 
 
     The spin is about the axle (body y) [rad/s]; the velocity is (V, 0, 0).
     """
-    state = np.zeros(K.STATE_SIZE)
-    state[K.ST_POS:K.ST_POS + 3] = position
-    state[K.ST_VEL] = speed
     q = matrix_from_yaw_roll_spin(yaw, roll, 0.0)
-    state[K.ST_Q:K.ST_Q + 9] = q.reshape(9)
     omega_body = np.array([0.0, spin_rate, 0.0])
-    state[K.ST_PI:K.ST_PI + 3] = q @ (model[K.M_INERTIA:K.M_INERTIA + 3] * omega_body)
-    return state
+    return K.STATE.pack(position=position, velocity=(speed, 0.0, 0.0), rotation=q.reshape(9),
+                        momentum=q @ (model[K.MODEL.span("inertia")] * omega_body))
 
 
 @dataclass(frozen=True)

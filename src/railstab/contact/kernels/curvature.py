@@ -21,6 +21,7 @@ from numba import njit
 
 from railstab.contact.kernels import layout as L
 from railstab.contact.kernels.geometry import surface_world, unit_normal
+from railstab.contact.kernels.linalg import cross
 
 
 @njit(cache=True)
@@ -92,9 +93,7 @@ def relative_curvatures(sa, pos_a, rot_a, sb, pos_b, rot_b, x, normal, out):
         norm = math.sqrt(e1 @ e1)
     for i in range(3):
         e1[i] /= norm
-    e2[0] = normal[1] * e1[2] - normal[2] * e1[1]
-    e2[1] = normal[2] * e1[0] - normal[0] * e1[2]
-    e2[2] = normal[0] * e1[1] - normal[1] * e1[0]
+    cross(normal, e1, e2)
     s_a, s_b, s_sum = np.empty((2, 2)), np.empty((2, 2)), np.empty((2, 2))
     _shape_operator(sa, ra, e1, e2, s_a)
     _shape_operator(sb, rb, e1, e2, s_b)

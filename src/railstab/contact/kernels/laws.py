@@ -48,6 +48,7 @@ from numba import njit
 
 from railstab.contact.kernels import layout as L
 from railstab.contact.kernels.geometry import surface_world
+from railstab.contact.kernels.linalg import cross
 from railstab.contact.kernels.local_problem import make_workspace, solve_local_ws
 
 
@@ -80,29 +81,19 @@ def barrier_force(gap, eps, gb, n, factor):
 
 
 @njit(cache=True)
-def _cross(a, b, out):
-    out[0] = a[1] * b[2] - a[2] * b[1]
-    out[1] = a[2] * b[0] - a[0] * b[2]
-    out[2] = a[0] * b[1] - a[1] * b[0]
-
-
-@njit(cache=True)
 def rotate_to_normal(n_old, n_new, v, out):
     """Rotate v by the smallest rotation taking unit n_old to unit n_new.
 
     Rodrigues: R = I + [k]x + [k]x² / (1 + c), k = n_old × n_new, c = n_old·n_new.
     """
-    k0 = n_old[1] * n_new[2] - n_old[2] * n_new[1]
-    k1 = n_old[2] * n_new[0] - n_old[0] * n_new[2]
-    k2 = n_old[0] * n_new[1] - n_old[1] * n_new[0]
+    k, kv, kkv = np.empty(3), np.empty(3), np.empty(3)
+    cross(n_old, n_new, k)
+    cross(k, v, kv)
+    cross(k, kv, kkv)
     c = n_old[0] * n_new[0] + n_old[1] * n_new[1] + n_old[2] * n_new[2]
-    kv0 = k1 * v[2] - k2 * v[1]
-    kv1 = k2 * v[0] - k0 * v[2]
-    kv2 = k0 * v[1] - k1 * v[0]
     f = 1.0 / (1.0 + c) if c > -1.0 + 1e-12 else 0.0
-    out[0] = v[0] + kv0 + f * (k1 * kv2 - k2 * kv1)
-    out[1] = v[1] + kv1 + f * (k2 * kv0 - k0 * kv2)
-    out[2] = v[2] + kv2 + f * (k0 * kv1 - k1 * kv0)
+    for i in range(3):
+        out[i] = v[i] + kv[i] + f * kkv[i]
 
 
 @njit(cache=True)

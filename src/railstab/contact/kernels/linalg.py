@@ -8,6 +8,14 @@ from numba import njit
 
 
 @njit(cache=True)
+def cross(a, b, out):
+    """out <- a x b for 3-vectors (out must not alias a or b)."""
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
+
+
+@njit(cache=True)
 def jacobi_eigh(a, w, v, max_sweeps=30):
     """Eigen-decomposition of a small symmetric matrix by cyclic Jacobi rotations.
 

@@ -1,0 +1,94 @@
+"""Named records of the compiled wheelset kernels: one declarative table per flat array.
+
+The kernels of :mod:`railstab.dynamics.kernel` read float64 vectors (the body
+state, the model) and the rows of a table (the contact pairs) at integer
+offsets.  Each layout is declared once here as a list of named fields with
+their width and unit; the offsets the kernels use (plain module-level ints,
+which numba folds into the machine code like literals) and the packing of
+named values into a vector both come from that list, so no offset is numbered
+by hand and a new field is one more line.
+
+Why flat vectors rather than numpy structured dtypes: a kernel reading
+``model[M_MASS]`` compiles to the same load as one reading a record field,
+but the vectors keep the compiled signatures of every caller and slice
+views such as ``state[ST_POS:ST_POS + 3]`` without copies; the benchmarks of
+``benchmarks/`` show no difference to measure either way.
+
+A model with several bodies, suspension elements or wheel-rail links is then
+a longer table with the same layout per row (the pair table already is one
+row per link), not a new kernel.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Field:
+    """One named field of a layout: ``size`` consecutive float64 slots in ``unit``."""
+
+    name: str
+    size: int
+    unit: str
+    description: str
+
+
+class Layout:
+    """Offsets and packing of a flat float64 record declared as a sequence of :class:`Field`.
+
+    Parameters
+    ----------
+    name : str
+        What the record holds (for error messages).
+    fields : sequence of Field
+        In storage order; the offsets follow from the sizes.
+    """
+
+    def __init__(self, name: str, fields):
+        self.name = name
+        self.fields = tuple(fields)
+        self.offset = {}
+        start = 0
+        for f in self.fields:
+            if f.name in self.offset:
+                raise ValueError(f"{name}: field {f.name!r} declared twice")
+            self.offset[f.name] = start
+            start += f.size
+        self.size = start
+        self._sizes = {f.name: f.size for f in self.fields}
+
+    def __getitem__(self, name: str) -> int:
+        """Offset of the field ``name`` (its first slot)."""
+        return self.offset[name]
+
+    def width(self, name: str) -> int:
+        """Number of slots of the field ``name``."""
+        return self._sizes[name]
+
+    def span(self, name: str) -> slice:
+        """The slots of the field ``name``."""
+        start = self.offset[name]
+        return slice(start, start + self._sizes[name])
+
+    def pack(self, out=None, **values) -> np.ndarray:
+        """A record (zeros, or ``out`` updated) with the named fields set.
+
+        Raises
+        ------
+        KeyError
+            For a name that is not a field of the layout.
+        """
+        record = np.zeros(self.size) if out is None else out
+        for name, value in values.items():
+            if name not in self.offset:
+                raise KeyError(f"{self.name} has no field {name!r}")
+            record[self.span(name)] = value
+        return record
+
+    def unpack(self, record) -> dict:
+        """The record's fields by name (scalars for one-slot fields, arrays otherwise)."""
+        return {f.name: (float(record[self.offset[f.name]]) if f.size == 1 else np.array(record[self.span(f.name)]))
+                for f in self.fields}
