@@ -164,12 +164,9 @@ def test_creep_force_kinematics_of_the_tilted_contacts(rigid):
     base = _rolling_state(system)
 
     def lateral_force(state):
-        coords, history, trial, pair_out, status = system.fresh_contact_state()
-        force, torque = np.zeros(3), np.zeros(3)
-        K.total_wrench(state, system.model, system.wheels, system.rails, system.rail_pos, system.rail_rot,
-                       system.guess, coords, system.options, system.law, history, trial, pair_out, status,
-                       force, torque)
-        return force[1]
+        wrench = K.Wrench(np.zeros(3), np.zeros(3))
+        K.total_wrench(state, system.model, system.pairs, system.track, system.fresh_contact_state(), wrench)
+        return wrench.force[1]
 
     h = 1e-5
     moving = base.copy()

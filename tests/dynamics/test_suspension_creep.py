@@ -28,16 +28,14 @@ def _free_flight(wheelset, nonlinear, y0=0.0, yaw0=0.0, duration=2.0, system=Non
     system = system or build_model(wheelset, nonlinear)
     system.model[K.M_LOAD] = system.model[K.M_GRAVITY] = 0.0
     state = make_state((0.0, y0, wheelset.rolling_radius + 0.2 + z_offset), yaw0, roll0, 0.0, system.model, 1.0)
-    coords, history, trial, pair_out, status = system.fresh_contact_state()
-    force, torque = np.zeros(3), np.zeros(3)
-    args = (system.wheels, system.rails, system.rail_pos, system.rail_rot, system.guess, coords,
-            system.options, system.law, history, trial, pair_out, status, force, torque)
+    contacts = system.fresh_contact_state()
+    args = (system.pairs, system.track, contacts, K.Wrench(np.zeros(3), np.zeros(3)))
     K.total_wrench(state, system.model, *args)
     n = int(round(duration / nonlinear.time_step))
     rows = np.full((n + 1, O.N_COLUMNS), np.nan)
-    K.run_steps(state, system.model, *args, n, 1, rows, 0, np.zeros(E.N_EVENTS), np.full(E.N_EVENTS, -1.0))
+    K.run_steps(state, system.model, *args, n, K.Log(rows, 0, 1, np.zeros(E.N_EVENTS), np.full(E.N_EVENTS, -1.0)))
     rows = rows[:n]
-    assert status[0] == status[2] == L.SEPARATED and np.all(rows[:, O.COLUMN_INDEX["left_tread_normal_force_N"]] == 0)
+    assert contacts.status[0] == contacts.status[2] == L.SEPARATED and np.all(rows[:, O.COLUMN_INDEX["left_tread_normal_force_N"]] == 0)
     return rows[:, O.COLUMN_INDEX["time_s"]], rows
 
 

@@ -58,7 +58,7 @@ from railstab.creep.kinematics import creepages_kernel
 from railstab.creep.laws import law_forces, scale_with_load
 from railstab.dynamics import events as E
 from railstab.dynamics import outputs as O
-from railstab.dynamics.records import Field, Layout
+from railstab.dynamics.records import Contacts, Field, Layout, Log, Pairs, Track, Wrench  # noqa: F401 (the records' home for callers)
 from railstab.dynamics.rigid_body import free_rotation_inplace
 from railstab.dynamics.rotation import yaw_roll_spin
 from railstab.numba_cache import refresh_cache, sources_digest
@@ -267,8 +267,7 @@ def piece_weight(t, pair, wheel):
 
 
 @njit(cache=True)
-def _own_contact(k, w, wheel, pos, q, vel, omega, rail, rail_pos, rail_rot, pair, coords, options, law,
-                 trial, pair_out, status):
+def _own_contact(k, w, state, omega, pairs, track, contacts):
     """A piece whose contact point is on an untouched stretch: look for its own contact too.
 
     The local problem follows one point; on a piece whose point has moved onto an
@@ -283,6 +282,8 @@ def _own_contact(k, w, wheel, pos, q, vel, omega, rail, rail_pos, rail_rot, pair
     float
         The weight of the kept solution.
     """
+    pos, vel, q = state[ST_POS:ST_POS + 3], state[ST_VEL:ST_VEL + 3], unpack_rotation(state)
+    pair, wheel, options = pairs.table[k], pairs.wheels[k], pairs.options
     x = np.empty(4)
     first_guess(pair, pos, q, x)
     fresh = np.zeros(L.HISTORY_SIZE)
@@ -291,18 +292,18 @@ def _own_contact(k, w, wheel, pos, q, vel, omega, rail, rail_pos, rail_rot, pair
     zero = np.zeros(3)
     max_iter, n_grid = options[L.O_MAX_ITER], options[L.O_NGRID]
     options[L.O_MAX_ITER], options[L.O_NGRID] = PROBE_MAX_ITER, PROBE_GRID
-    alt = contact_step(wheel, pos, q, vel, omega, rail, rail_pos, rail_rot, zero, zero, x, options, law,
-                       fresh, alt_trial, alt_out)
+    alt = contact_step(wheel, pos, q, vel, omega, track.rails[int(pair[P_RAIL])], track.origin, track.rotation,
+                       zero, zero, x, options, pairs.law, fresh, alt_trial, alt_out)
     options[L.O_MAX_ITER], options[L.O_NGRID] = max_iter, n_grid
     if alt > L.PENETRATED:
         return w
     alt_w = piece_weight(x[0], pair, wheel)
-    if alt_w * alt_out[L.F_FN] <= w * pair_out[k, L.F_FN]:
+    if alt_w * alt_out[L.F_FN] <= w * contacts.out[k, L.F_FN]:
         return w
-    coords[k, :] = x
-    trial[k, :] = alt_trial
-    pair_out[k, :] = alt_out
-    status[k] = alt
+    contacts.coords[k, :] = x
+    contacts.trial[k, :] = alt_trial
+    contacts.out[k, :] = alt_out
+    contacts.status[k] = alt
     return alt_w
 
 
@@ -329,38 +330,30 @@ def first_guess(guess, pos, q, x):
 
 
 @njit(cache=True)
-def contact_wrench(state, omega, model, wheels, rails, rail_pos, rail_rot, guess, coords, options,
-                   law, history, trial, pair_out, status, force, torque):
+def contact_wrench(state, omega, model, pairs, track, contacts, wrench):
     """Contact forces at the current state: every pair solved, forces summed.
 
     Parameters
     ----------
-    state : ndarray (STATE_SIZE,)
+    state : ndarray (STATE.size,)
+        The body state (:data:`STATE`).
     omega : ndarray (3,)
         Angular velocity of the wheelset, global [rad/s].
-    model : ndarray (MODEL_SIZE,)
-    wheels : ndarray (n, S)
-        Surface vectors of the pairs' wheel parts.
-    rails : ndarray (n_rails, S)
-        Surface vectors of the rails.
-    rail_pos, rail_rot : ndarray (3,), (3, 3)
-        Pose of the rails (fixed).
-    guess : ndarray (n, PAIR_SIZE)
-        Pair table (layout ``P_*``): wheel, rail, role, broad-phase window and
-        geometric start per pair (see :func:`first_guess`).
-    coords : ndarray (n, 4)
-        Convective coordinates per pair (warm start in, solution out).
-    options, law : ndarray
-        Local-solver options and contact-law parameters.
-    history : ndarray (n, HISTORY_SIZE)
-        Committed tangential history per pair (read only here).
-    trial : ndarray (n, HISTORY_SIZE)
-        Output: the history after this evaluation (commit it when the step is accepted).
-    pair_out : ndarray (n, OUT_SIZE)
-        Output per pair (geometry and forces).
-    status : ndarray (n,) int
-        Output: status per pair (``L.SEPARATED``...; -1 = not solved, too far).
-    force, torque : ndarray (3,)
+    model : ndarray (MODEL.size,)
+        The model record (:data:`MODEL`).
+    pairs : Pairs
+        The wheel-rail links: pair table (:data:`PAIR`: wheel, rail, role,
+        broad-phase window and geometric start, see :func:`first_guess`), wheel
+        surfaces, local-solver options and contact law.
+    track : Track
+        The rail surfaces and their (fixed) pose.
+    contacts : Contacts
+        Per pair: coordinates (warm start in, solution out), the committed
+        tangential history (read only here), its trial after this evaluation
+        (commit it when the step is accepted), outputs and statuses (-1: not
+        solved, outside its broad-phase window; ``NO_OWN_CONTACT``: a profile
+        piece without a contact point of its own).
+    wrench : Wrench
         Output: resultant contact force [N] and moment about the axle centre [N m].
 
     Notes
@@ -373,11 +366,13 @@ def contact_wrench(state, omega, model, wheels, rails, rail_pos, rail_rot, guess
     pos = state[ST_POS:ST_POS + 3]
     vel = state[ST_VEL:ST_VEL + 3]
     q = unpack_rotation(state)
+    table, options = pairs.table, pairs.options
+    coords, trial, pair_out, status = contacts.coords, contacts.trial, contacts.out, contacts.status
     zero = np.zeros(3)
-    force[:] = 0.0
-    torque[:] = 0.0
-    for k in range(guess.shape[0]):
-        if not _pair_needed(guess[k], pos[1]):
+    wrench.force[:] = 0.0
+    wrench.torque[:] = 0.0
+    for k in range(table.shape[0]):
+        if not _pair_needed(table[k], pos[1]):
             status[k] = -1
             pair_out[k, :] = 0.0
             pair_out[k, L.F_STICK] = -1.0
@@ -386,32 +381,30 @@ def contact_wrench(state, omega, model, wheels, rails, rail_pos, rail_rot, guess
             continue
         probe = False
         if not math.isfinite(coords[k, 0]):
-            first_guess(guess[k], pos, q, coords[k])
-            probe = guess[k, P_PIECE] != 0.0
+            first_guess(table[k], pos, q, coords[k])
+            probe = table[k, P_PIECE] != 0.0
         if probe:  # a piece looking for its own contact: a short search from the guess
             max_iter, n_grid = options[L.O_MAX_ITER], options[L.O_NGRID]
             options[L.O_MAX_ITER], options[L.O_NGRID] = PROBE_MAX_ITER, PROBE_GRID
-        status[k] = contact_step(wheels[k], pos, q, vel, omega, rails[int(guess[k, P_RAIL])], rail_pos, rail_rot,
-                                 zero, zero, coords[k], options, law, history[k], trial[k],
-                                 pair_out[k])
+        status[k] = contact_step(pairs.wheels[k], pos, q, vel, omega, track.rails[int(table[k, P_RAIL])],
+                                 track.origin, track.rotation, zero, zero, coords[k], options, pairs.law,
+                                 contacts.history[k], trial[k], pair_out[k])
         if probe:
             options[L.O_MAX_ITER], options[L.O_NGRID] = max_iter, n_grid
-        if guess[k, P_PIECE] != 0.0:
+        if table[k, P_PIECE] != 0.0:
             if status[k] > L.PENETRATED:
                 _no_own_contact(k, status, trial, coords)
             else:
-                w = piece_weight(coords[k, 0], guess[k], wheels[k])
+                w = piece_weight(coords[k, 0], table[k], pairs.wheels[k])
                 if w < 1.0:
-                    w = _own_contact(k, w, wheels[k], pos, q, vel, omega, rails[int(guess[k, P_RAIL])],
-                                     rail_pos, rail_rot, guess[k], coords, options, law, trial, pair_out,
-                                     status)
+                    w = _own_contact(k, w, state, omega, pairs, track, contacts)
                 _scale_forces(pair_out[k], w)
         if model[M_TANGENTIAL] == TANGENTIAL_CREEP and pair_out[k, L.F_FN] > 0.0:
             creep_wrench(pos, vel, omega, model, pair_out[k])
         if status[k] == L.SEPARATED or status[k] == L.PENETRATED:
             for i in range(3):
-                force[i] += pair_out[k, L.F_FORCE_A + i]
-                torque[i] += pair_out[k, L.F_MOMENT_A + i]
+                wrench.force[i] += pair_out[k, L.F_FORCE_A + i]
+                wrench.torque[i] += pair_out[k, L.F_MOMENT_A + i]
 
 
 @njit(cache=True)
@@ -584,13 +577,11 @@ def _drift(state, model, h):
 
 
 @njit(cache=True)
-def total_wrench(state, model, wheels, rails, rail_pos, rail_rot, guess, coords, options, law,
-                 history, trial, pair_out, status, force, torque):
-    """Contact plus applied forces at the current state."""
+def total_wrench(state, model, pairs, track, contacts, wrench):
+    """Contact plus applied forces at the current state (arguments of :func:`contact_wrench`)."""
     omega = angular_velocity(state, model)
-    contact_wrench(state, omega, model, wheels, rails, rail_pos, rail_rot, guess, coords, options,
-                   law, history, trial, pair_out, status, force, torque)
-    applied_wrench(state, omega, model, force, torque)
+    contact_wrench(state, omega, model, pairs, track, contacts, wrench)
+    applied_wrench(state, omega, model, wrench.force, wrench.torque)
 
 
 @njit(cache=True)
@@ -674,14 +665,13 @@ def write_row(state, model, pair_out, row):
 
 
 @njit(cache=True)
-def run_steps(state, model, wheels, rails, rail_pos, rail_rot, guess, coords, options, law, history,
-              trial, pair_out, status, force, torque, n_steps, stride, out, row0, stop_mask,
-              event_times):
-    """Advance ``n_steps`` steps; write a row every ``stride`` steps.
+def run_steps(state, model, pairs, track, contacts, wrench, n_steps, log):
+    """Advance ``n_steps`` steps; write a row of ``log.rows`` every ``log.stride`` steps.
 
-    ``force``/``torque`` must hold the wrench of the current state on entry (from
-    :func:`total_wrench`) and hold that of the final state on return.  The
-    first time of each event goes to ``event_times`` (-1 = not yet).
+    ``wrench`` must hold the wrench of the current state on entry (from
+    :func:`total_wrench`) and holds that of the final state on return.  The
+    first time of each event goes to ``log.event_times`` (-1 = not yet); an
+    event of ``log.stop_mask`` ends the run.
 
     Returns
     -------
@@ -692,6 +682,8 @@ def run_steps(state, model, wheels, rails, rail_pos, rail_rot, guess, coords, op
     events = np.zeros(E.N_EVENTS)
     rows = 0
     speed = model[M_SPEED]
+    force, torque = wrench.force, wrench.torque
+    out, row0, stride = log.rows, log.first_row, log.stride
     predicted = np.empty_like(state)
     for n in range(n_steps):
         _kick(state, model, force, torque, 0.5 * h)
@@ -702,21 +694,20 @@ def run_steps(state, model, wheels, rails, rail_pos, rail_rot, guess, coords, op
         # creep) then carry an O(h^2) error instead of the half-step lag's O(h)
         predicted[:] = state
         _kick(predicted, model, force, torque, 0.5 * h)
-        total_wrench(predicted, model, wheels, rails, rail_pos, rail_rot, guess, coords, options, law,
-                     history, trial, pair_out, status, force, torque)
+        total_wrench(predicted, model, pairs, track, contacts, wrench)
         _kick(state, model, force, torque, 0.5 * h)
-        history[:, :] = trial
-        detect_pair_events(state, model, status, guess, events)
+        contacts.history[:, :] = contacts.trial
+        detect_pair_events(state, model, contacts.status, pairs.table, events)
         stop = 0
         for code in range(1, E.N_EVENTS):
             if events[code] > 0.0:
-                if event_times[code] < 0.0:
-                    event_times[code] = state[ST_T]
-                if stop_mask[code] > 0.0 and stop == 0:
+                if log.event_times[code] < 0.0:
+                    log.event_times[code] = state[ST_T]
+                if log.stop_mask[code] > 0.0 and stop == 0:
                     stop = code
         if (n + 1) % stride == 0 or stop != 0:
             if row0 + rows < out.shape[0]:
-                write_row(state, model, pair_out, out[row0 + rows])
+                write_row(state, model, contacts.out, out[row0 + rows])
                 rows += 1
         if stop != 0:
             return stop, n + 1, rows

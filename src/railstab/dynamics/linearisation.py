@@ -46,15 +46,11 @@ def _rolling_state(system):
 
 def _advance(system, state, n_steps):
     state = state.copy()
-    coords, history, trial, pair_out, status = system.fresh_contact_state()
-    force, torque = np.zeros(3), np.zeros(3)
-    args = (system.wheels, system.rails, system.rail_pos, system.rail_rot, system.guess, coords,
-            system.options, system.law, history, trial, pair_out, status, force, torque)
+    args = (system.pairs, system.track, system.fresh_contact_state(), K.Wrench(np.zeros(3), np.zeros(3)))
     K.total_wrench(state, system.model, *args)
-    history[:] = trial
-    rows = np.zeros((1, O.N_COLUMNS))
-    K.run_steps(state, system.model, *args, n_steps, n_steps + 1, rows, 0, np.zeros(E.N_EVENTS),
-                np.full(E.N_EVENTS, -1.0))
+    args[2].history[:] = args[2].trial
+    log = K.Log(np.zeros((1, O.N_COLUMNS)), 0, n_steps + 1, np.zeros(E.N_EVENTS), np.full(E.N_EVENTS, -1.0))
+    K.run_steps(state, system.model, *args, n_steps, log)
     return state
 
 

@@ -92,9 +92,9 @@ class RateForm:
         state[K.ST_VEL] = nl.speed
         omega = K.angular_velocity(state, sys_.model)
         force, torque = np.zeros(3), np.zeros(3)
-        K.contact_wrench(state, omega, sys_.model, sys_.wheels, sys_.rails, sys_.rail_pos, sys_.rail_rot,
-                         sys_.guess, self.coords, sys_.options, self.law, self.history, self.trial,
-                         self.pair_out, self.status, force, torque)
+        K.contact_wrench(state, omega, sys_.model, sys_.pairs._replace(law=self.law), sys_.track,
+                         K.Contacts(self.coords, self.history, self.trial, self.pair_out, self.status),
+                         K.Wrench(force, torque))
         K.applied_wrench(state, omega, sys_.model, force, torque)
         normal_rate = self._normal_rates(state, omega)
         ds = np.zeros_like(s)
@@ -120,10 +120,9 @@ class RateForm:
         q = state[K.ST_Q:K.ST_Q + 9].reshape(3, 3)
         moved[K.ST_Q:K.ST_Q + 9] = (q + delta * (skew(omega) @ q)).ravel()
         coords, out = self.coords.copy(), self.pair_out.copy()
-        force, torque = np.zeros(3), np.zeros(3)
-        K.contact_wrench(moved, omega, sys_.model, sys_.wheels, sys_.rails, sys_.rail_pos, sys_.rail_rot,
-                         sys_.guess, coords, sys_.options, self.law, self.history, self.trial.copy(), out,
-                         self.status.copy(), force, torque)
+        K.contact_wrench(moved, omega, sys_.model, sys_.pairs._replace(law=self.law), sys_.track,
+                         K.Contacts(coords, self.history, self.trial.copy(), out, self.status.copy()),
+                         K.Wrench(np.zeros(3), np.zeros(3)))
         return (out[:, L.G_N:L.G_N + 3] - self.pair_out[:, L.G_N:L.G_N + 3]) / delta
 
     def _tangential(self, gap, out, normal_rate, pos, vel, omega, force, torque, gap_rate):

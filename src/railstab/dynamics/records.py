@@ -21,6 +21,7 @@ row per link), not a new kernel.
 
 from __future__ import annotations
 
+from collections import namedtuple
 from dataclasses import dataclass
 
 import numpy as np
@@ -92,3 +93,23 @@ class Layout:
         """The record's fields by name (scalars for one-slot fields, arrays otherwise)."""
         return {f.name: (float(record[self.offset[f.name]]) if f.size == 1 else np.array(record[self.span(f.name)]))
                 for f in self.fields}
+
+
+# --- the arrays of one step, grouped (numba passes named tuples by field, at no cost) -----------
+#: The wheel-rail links: ``table`` (n, PAIR.size) one row per link, ``wheels`` (n, S) the surface
+#: vector of each link's wheel part (body frame), ``options`` the local-solver options and ``law``
+#: the contact-law vector (layouts of railstab.contact.kernels.layout).
+Pairs = namedtuple("Pairs", "table wheels options law")
+#: The rails: ``rails`` (r, S) surface vectors in the track frame, placed at ``origin`` (3,) [m]
+#: with ``rotation`` (3, 3) track -> global.
+Track = namedtuple("Track", "rails origin rotation")
+#: The contact state of every link, one row each: local coordinates ``coords`` (n, 4) (NaN: start
+#: from the geometric guess), committed tangential ``history`` and its ``trial`` (n, H), outputs
+#: ``out`` (n, OUT_SIZE) and ``status`` (n,) int64 of the last solve.
+Contacts = namedtuple("Contacts", "coords history trial out status")
+#: Resultant force [N] and moment about the body's centre [N m] on the body, global, (3,) each.
+Wrench = namedtuple("Wrench", "force torque")
+#: Output of a run: ``rows`` (n, columns) with the next row at ``first_row``, a row every
+#: ``stride`` steps; the events that stop it (``stop_mask``, 1 = stop) and the first time of
+#: each event (``event_times``, -1 = not yet) [s].
+Log = namedtuple("Log", "rows first_row stride stop_mask event_times")

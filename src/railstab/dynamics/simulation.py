@@ -82,6 +82,16 @@ class WheelsetOnRails:
         return self.guess.shape[0]
 
     @property
+    def pairs(self) -> K.Pairs:
+        """The kernel's wheel-rail links: pair table, wheel surfaces, solver options, contact law."""
+        return K.Pairs(self.guess, self.wheels, self.options, self.law)
+
+    @property
+    def track(self) -> K.Track:
+        """The kernel's rails: surfaces and their pose."""
+        return K.Track(self.rails, self.rail_pos, self.rail_rot)
+
+    @property
     def columns(self) -> tuple:
         """Output columns of this model (:func:`railstab.dynamics.outputs.columns_for`)."""
         return O.columns_for(self.pair_names)
@@ -93,15 +103,12 @@ class WheelsetOnRails:
             mask &= self.guess[:, K.P_ROLE] == role
         return np.flatnonzero(mask)
 
-    def fresh_contact_state(self):
+    def fresh_contact_state(self) -> K.Contacts:
         """Coordinates (NaN: geometric first guess), empty history, outputs, statuses."""
         n = self.n_pairs
-        coords = np.full((n, 4), np.nan)
-        history = np.zeros((n, L.HISTORY_SIZE))
-        trial = np.zeros((n, L.HISTORY_SIZE))
-        pair_out = np.zeros((n, L.OUT_SIZE))
-        status = np.zeros(n, dtype=np.int64)
-        return coords, history, trial, pair_out, status
+        return K.Contacts(coords=np.full((n, 4), np.nan), history=np.zeros((n, L.HISTORY_SIZE)),
+                          trial=np.zeros((n, L.HISTORY_SIZE)), out=np.zeros((n, L.OUT_SIZE)),
+                          status=np.zeros(n, dtype=np.int64))
 
 
 def build_model(wheelset, nonlinear: NonlinearParams) -> WheelsetOnRails:
@@ -358,15 +365,13 @@ class StaticEquilibrium:
 def _static_wrench(system: WheelsetOnRails, z, roll, lateral, yaw, coords_out: bool = False):
     """Contact force, moment, pair outputs, statuses (and coordinates) of a pose at rest."""
     state = make_state((0.0, lateral, z), yaw, roll, 0.0, system.model, 0.0)
-    coords, history, trial, pair_out, status = system.fresh_contact_state()
-    law = _static_law(system.law)
-    force, torque = np.zeros(3), np.zeros(3)
-    K.contact_wrench(state, np.zeros(3), system.model, system.wheels, system.rails, system.rail_pos,
-                     system.rail_rot, system.guess, coords, system.options, law, history, trial, pair_out,
-                     status, force, torque)
+    contacts = system.fresh_contact_state()
+    wrench = K.Wrench(np.zeros(3), np.zeros(3))
+    K.contact_wrench(state, np.zeros(3), system.model, system.pairs._replace(law=_static_law(system.law)),
+                     system.track, contacts, wrench)
     if coords_out:
-        return force, torque, pair_out, status, coords
-    return force, torque, pair_out, status
+        return wrench.force, wrench.torque, contacts.out, contacts.status, contacts.coords
+    return wrench.force, wrench.torque, contacts.out, contacts.status
 
 
 def _static_law(law: np.ndarray) -> np.ndarray:
@@ -545,16 +550,14 @@ def run_from(system: WheelsetOnRails, equilibrium: StaticEquilibrium, progress: 
     """Time loop from a settled state, in compiled chunks (see :func:`simulate`)."""
     nl = system.nonlinear
     state = initial_state(system, equilibrium)
-    coords, history, trial, pair_out, status = system.fresh_contact_state()
-    force, torque = np.zeros(3), np.zeros(3)
-    K.total_wrench(state, system.model, system.wheels, system.rails, system.rail_pos, system.rail_rot,
-                   system.guess, coords, system.options, system.law, history, trial, pair_out, status, force,
-                   torque)
-    history[:] = trial
+    pairs, track, contacts = system.pairs, system.track, system.fresh_contact_state()
+    wrench = K.Wrench(np.zeros(3), np.zeros(3))
+    K.total_wrench(state, system.model, pairs, track, contacts, wrench)
+    contacts.history[:] = contacts.trial
     stride, n_total = nl.output_stride, nl.n_steps
     columns = system.columns
     rows = np.full((n_total // stride + 2, len(columns)), np.nan)
-    K.write_row(state, system.model, pair_out, rows[0])
+    K.write_row(state, system.model, contacts.out, rows[0])
     n_rows, done, code = 1, 0, 0
     event_times = np.full(E.N_EVENTS, -1.0)
     mask = E.stop_mask(nl.stop_on)
@@ -565,10 +568,8 @@ def run_from(system: WheelsetOnRails, equilibrium: StaticEquilibrium, progress: 
     try:
         while done < n_total:
             n = min(chunk, n_total - done)
-            code, steps, written = K.run_steps(
-                state, system.model, system.wheels, system.rails, system.rail_pos, system.rail_rot,
-                system.guess, coords, system.options, system.law, history, trial, pair_out, status, force, torque, n,
-                stride, rows, n_rows, mask, event_times)
+            log = K.Log(rows, n_rows, stride, mask, event_times)
+            code, steps, written = K.run_steps(state, system.model, pairs, track, contacts, wrench, n, log)
             done += steps
             n_rows += written
             if bar is not None:
