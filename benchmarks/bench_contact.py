@@ -16,7 +16,12 @@ The paper's geometry (conical wheel of radius 0.45 m on the 0.04 m circular rail
 
 Targets (issue #3): warm <= 10 us, cold <= 100 us per pair.
 
-Run: python benchmarks/bench_contact.py
+``--compare-src DIR [--rounds N]`` runs it with this checkout's ``src`` and with
+another one (e.g. the main branch's), alternately in subprocesses of the same run,
+and prints both reports and the ratio of every time figure (current / baseline);
+``--no-compile`` skips the compilation timings.
+
+Run: python benchmarks/bench_contact.py [--compare-src ../main/src]
 """
 
 from __future__ import annotations
@@ -34,6 +39,7 @@ import time
 import numpy as np
 from numba import njit
 from numba.core.registry import CPUDispatcher
+from timing import compare_from_argv  # benchmarks/timing.py
 
 from railstab.contact import ContactLaw, RevolutionSurface, Segment, circular_rail, default_options
 from railstab.contact import layout as L
@@ -130,6 +136,8 @@ def _compile_times():
 
 
 def main() -> None:
+    if compare_from_argv(__file__, sys.argv[1:]):
+        return
     if "--warmup" in sys.argv:  # used by _compile_times: compile/load and one call
         sa, sb, options, law = _case()
         pos, rot = _poses(2)

@@ -28,6 +28,12 @@ Prints one JSON line:
   ``linearised_critical_speed_s`` the wall time of the step-map linearisation
   and Brent search of its critical speed.
 
+``--compare-src DIR [--rounds N]`` runs the whole benchmark with this checkout's
+``src`` and with another one (e.g. the main branch's) first on ``PYTHONPATH``,
+alternately in subprocesses of the same run, and prints both reports and the
+ratio of every time figure (current / baseline); ``--no-compile`` skips the
+cold-cache compilation.
+
 The plain-Python baseline is the same explicit fixed-step scheme, not
 ``solve_ivp``: the Coulomb-penalty law is history dependent (stored gap, return
 mapping at step ends), which an adaptive Runge-Kutta right-hand side cannot
@@ -45,7 +51,7 @@ import sys
 import tempfile
 import time
 
-from timing import best_of  # benchmarks/timing.py
+from timing import best_of, compare_from_argv  # benchmarks/timing.py
 
 SNIPPET = """
 import time, json
@@ -112,11 +118,18 @@ def main(argv=None) -> int:
     parser.add_argument("--ode-duration", type=float, default=0.5,
                         help="simulated time of the solve_ivp baseline with compiled contact kernels [s]")
     parser.add_argument("--repeat", type=int, default=2)
+    parser.add_argument("--no-compile", action="store_true", help="skip the cold-cache compilation")
+    parser.add_argument("--compare-src", help="another checkout's src: run both, print the ratios")
+    parser.add_argument("--rounds", type=int, default=2, help="runs per checkout with --compare-src")
     args = parser.parse_args(argv)
+    if compare_from_argv(__file__, sys.argv[1:] if argv is None else argv):
+        return 0
 
-    with tempfile.TemporaryDirectory() as cache:
-        cold = _subprocess(0.01, {"NUMBA_CACHE_DIR": cache})
-        warm = _subprocess(0.01, {"NUMBA_CACHE_DIR": cache})
+    cold = warm = {"run_s": None}
+    if not args.no_compile:
+        with tempfile.TemporaryDirectory() as cache:
+            cold = _subprocess(0.01, {"NUMBA_CACHE_DIR": cache})
+            warm = _subprocess(0.01, {"NUMBA_CACHE_DIR": cache})
     _subprocess(0.01, {})  # make sure the default cache is filled for this process
 
     from railstab.dynamics.simulation import simulate
@@ -144,8 +157,8 @@ def main(argv=None) -> int:
         "simulated_s": result.end_time,
         "status": result.status.value,
         "steps": result.steps,
-        "compile_s": round(cold["run_s"], 3),
-        "cache_load_s": round(warm["run_s"], 3),
+        "compile_s": None if cold["run_s"] is None else round(cold["run_s"], 3),
+        "cache_load_s": None if warm["run_s"] is None else round(warm["run_s"], 3),
         "wall_s": round(best, 4),
         "wall_per_simulated_s": round(per_second, 5),
         "realtime_factor": round(1.0 / per_second, 2),
