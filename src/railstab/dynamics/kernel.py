@@ -32,14 +32,25 @@ with the half-step velocity the ws-creep critical speed carried an O(h) error,
 The longitudinal motion is prescribed: x = x0 + V t, so the longitudinal
 component of the resultant force is taken by the constraint.
 
-Flat-array layouts (slots named below): ``state`` (``ST_*``), ``model``
-(``M_*``), the pair table ``guess`` (``P_*``); the contact arrays follow
-:mod:`railstab.contact.kernels.layout`.  The model defines n contact pairs
-(wheel = body A, rail = body B, fixed), one row of the pair table each: the
-wheel it belongs to, the rail it touches, its role (tread or flange part), the
-broad-phase window and the geometric first guess.  The conical model has four:
-left tread, left flank, right tread, right flank; a real profile has several
-pieces per wheel (:mod:`railstab.profiles.nonlinear`).
+Records (declared in :mod:`railstab.dynamics.records`, offsets generated from
+the declarations): the body ``state`` (:data:`STATE`: time, position, velocity,
+rotation matrix, angular momentum, spin angle) and the ``model``
+(:data:`MODEL`: mass and inertias, loads, speed, suspension, time step, event
+limits, tangential and creep law) are float64 vectors; ``pairs`` (a
+:class:`~railstab.dynamics.records.Pairs`) holds the pair table (:data:`PAIR`,
+one row per wheel-rail link: the wheel it belongs to, the rail it touches, its
+role (tread or flange part), the broad-phase window and the geometric first
+guess) with each link's wheel surface, the local-solver options and the
+contact law; ``track`` (:class:`~railstab.dynamics.records.Track`) the rail
+surfaces and their pose; ``contacts``
+(:class:`~railstab.dynamics.records.Contacts`) the per-link contact state;
+``wrench`` (:class:`~railstab.dynamics.records.Wrench`) the resultant force and
+moment; ``log`` (:class:`~railstab.dynamics.records.Log`) the output rows and
+events of a run.  The surface, option, law and output vectors follow
+:mod:`railstab.contact.kernels.layout`.  The conical model has four links: left
+tread, left flank, right tread, right flank; a real profile has several pieces
+per wheel (:mod:`railstab.profiles.nonlinear`).  More links are more rows of
+the pair table, not another kernel.
 """
 
 from __future__ import annotations

@@ -8,11 +8,11 @@ which numba folds into the machine code like literals) and the packing of
 named values into a vector both come from that list, so no offset is numbered
 by hand and a new field is one more line.
 
-Why flat vectors rather than numpy structured dtypes: a kernel reading
-``model[M_MASS]`` compiles to the same load as one reading a record field,
-but the vectors keep the compiled signatures of every caller and slice
-views such as ``state[ST_POS:ST_POS + 3]`` without copies; the benchmarks of
-``benchmarks/`` show no difference to measure either way.
+Why flat vectors rather than numpy structured dtypes: a slot read
+``model[M_MASS]`` is the same machine load a record field would be, the
+compiled kernels stay exactly what they were (results bit for bit, no
+re-tuning), slices such as ``state[ST_POS:ST_POS + 3]`` stay views, and every
+caller keeps plain float arrays.
 
 A model with several bodies, suspension elements or wheel-rail links is then
 a longer table with the same layout per row (the pair table already is one

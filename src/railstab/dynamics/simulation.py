@@ -58,7 +58,8 @@ class WheelsetOnRails:
     """The assembled model: parameters plus the flat arrays the kernel uses.
 
     ``wheels`` holds one wheel surface per contact pair, ``guess`` the pair table
-    (layout ``K.P_*``: wheel, rail, role, broad-phase window, first guess),
+    (record :data:`railstab.dynamics.kernel.PAIR` per row: wheel, rail, role,
+    broad-phase window, first guess; grouped for the kernels by :attr:`pairs`),
     ``pair_names`` the pairs' output-column prefixes.  :func:`build_model` gives the
     conical model's four pairs, :func:`wheelset_on_rails` any others.
     """
@@ -78,7 +79,7 @@ class WheelsetOnRails:
 
     @property
     def n_pairs(self) -> int:
-        """Number of contact pairs (rows of the pair table ``guess``, layout ``K.P_*``)."""
+        """Number of contact pairs (rows of the pair table ``guess``)."""
         return self.guess.shape[0]
 
     @property

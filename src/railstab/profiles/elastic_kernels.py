@@ -51,7 +51,16 @@ import numpy as np
 from numba import njit
 
 from railstab.creep.hertz import hertz_ellipse_kernel
-from railstab.profiles.kernels import _bracket3, _lagrange3, _locate, gaps, refine, silhouette
+from railstab.profiles.kernels import (
+    _bracket3,
+    _lagrange3,
+    _locate,
+    between_nodes,
+    gaps,
+    rail_node,
+    refine,
+    silhouette,
+)
 
 #: Most contact points kept per wheel.
 MAX_CONTACTS = 4
@@ -157,10 +166,8 @@ def _fill_point(wheel, rail, rail_y0, rail_dy, shift, height, side_sign, reduced
     w0, w1, w2 = _lagrange3(locus[1, k], locus[1, k + 1], locus[1, k + 2], y)
     z = w0 * locus[2, k] + w1 * locus[2, k + 1] + w2 * locus[2, k + 2]
     radius = w0 * wheel[1, k] + w1 * wheel[1, k + 1] + w2 * wheel[1, k + 2]
-    u = (y - rail_y0) / rail_dy
-    j = min(max(int(math.floor(u)), 0), rail.shape[1] - 2)
-    f = u - j
-    slope = rail[1, j] * (1 - f) + rail[1, j + 1] * f
+    j, f = rail_node(rail_y0, rail_dy, rail.shape[1], y)
+    slope = between_nodes(rail[1], j, f)
     cos_a = 1.0 / math.sqrt(1.0 + slope * slope)
     if stiffness > 0.0:
         k_contact = stiffness
@@ -169,7 +176,7 @@ def _fill_point(wheel, rail, rail_y0, rail_dy, shift, height, side_sign, reduced
         k_contact = hertz_constant(0.5 * cos_a / radius, 0.5 * curvature * cos_a ** 3, reduced_modulus)
     delta = -gap * cos_a
     row[P_WHEEL] = s_wheel
-    row[P_RAIL] = rail[2, j] * (1 - f) + rail[2, j + 1] * f
+    row[P_RAIL] = between_nodes(rail[2], j, f)
     row[P_Y], row[P_Z], row[P_RADIUS] = y, z, radius
     row[P_ANGLE] = math.atan(side_sign * slope)
     row[P_DELTA], row[P_K] = delta, k_contact
@@ -227,10 +234,8 @@ def strip_contacts(wheel, rail, rail_y0, rail_dy, roll, shift, height, side_sign
         if not (g < 0.0 and math.isfinite(gap_wheel[k - 1]) and math.isfinite(gap_wheel[k + 1])):
             continue
         y, z, radius = locus[1, k], locus[2, k], wheel[1, k]
-        u = (y - rail_y0) / rail_dy
-        j = min(max(int(math.floor(u)), 0), rail.shape[1] - 2)
-        f = u - j
-        slope = rail[1, j] * (1 - f) + rail[1, j + 1] * f
+        j, f = rail_node(rail_y0, rail_dy, rail.shape[1], y)
+        slope = between_nodes(rail[1], j, f)
         cos_a = 1.0 / math.sqrt(1.0 + slope * slope)
         curvature_a = 0.5 * cos_a / radius
         curvature_b = 0.5 * _node_curvature(gap_wheel, locus[1], 0.0, k) * cos_a ** 3
@@ -252,7 +257,7 @@ def strip_contacts(wheel, rail, rail_y0, rail_dy, roll, shift, height, side_sign
             for c in range(6):
                 sums[c] = 0.0
             patch[:] = 0.0
-            patch[P_RAIL] = rail[2, j] * (1 - f) + rail[2, j + 1] * f
+            patch[P_RAIL] = between_nodes(rail[2], j, f)
         sums[0] += force
         sums[1] += force * y
         sums[2] += force * z
@@ -262,7 +267,7 @@ def strip_contacts(wheel, rail, rail_y0, rail_dy, roll, shift, height, side_sign
         delta = -g * cos_a
         if delta > patch[P_DELTA]:
             patch[P_DELTA], patch[P_GAP], patch[P_ARM], patch[P_COS] = delta, g, arm, cos_a
-            patch[P_RAIL] = rail[2, j] * (1 - f) + rail[2, j + 1] * f
+            patch[P_RAIL] = between_nodes(rail[2], j, f)
     if open_patch:
         count = _close_patch(sums, patch, out, count)
     totals[7] = count

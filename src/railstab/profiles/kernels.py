@@ -76,6 +76,21 @@ def silhouette(wheel, yaw, roll, shift, out):
 
 
 @njit(cache=True)
+def rail_node(rail_y0, rail_dy, n_nodes, y):
+    """Interval j (clipped to 0 .. n_nodes - 2) and fraction f = u - j of y on the rail's
+    node grid y_i = rail_y0 + i rail_dy, u = (y - rail_y0) / rail_dy."""
+    u = (y - rail_y0) / rail_dy
+    j = min(max(int(math.floor(u)), 0), n_nodes - 2)
+    return j, u - j
+
+
+@njit(cache=True)
+def between_nodes(values, j, f):
+    """Linear interpolation of node values between nodes j and j + 1 at fraction f."""
+    return values[j] * (1 - f) + values[j + 1] * f
+
+
+@njit(cache=True)
 def _rail_height(rail_y0, rail_dy, rail, y):
     """Cubic Hermite interpolation of the rail envelope (z, dz/dy rows) at y;
     -inf (no rail) outside it."""
@@ -284,11 +299,9 @@ def side_contact(wheel, rail, rail_y0, rail_dy, yaw, roll, shift, height, side_s
         z = w0 * locus[2, k] + w1 * locus[2, k + 1] + w2 * locus[2, k + 2]
         s_wheel = w0 * wheel[3, k] + w1 * wheel[3, k + 1] + w2 * wheel[3, k + 2]
         radius = w0 * wheel[1, k] + w1 * wheel[1, k + 1] + w2 * wheel[1, k + 2]
-    u = (y - rail_y0) / rail_dy
-    j = min(max(int(math.floor(u)), 0), rail.shape[1] - 2)
-    f = u - j
-    slope = rail[1, j] * (1 - f) + rail[1, j + 1] * f
-    out[0], out[1], out[2] = s_wheel, rail[2, j] * (1 - f) + rail[2, j + 1] * f, radius
+    j, f = rail_node(rail_y0, rail_dy, rail.shape[1], y)
+    slope = between_nodes(rail[1], j, f)
+    out[0], out[1], out[2] = s_wheel, between_nodes(rail[2], j, f), radius
     out[3] = math.atan(side_sign * slope)
     out[4], out[5], out[6] = x, y, z
     _secondary(wheel, locus, gap_wheel, s_wheel, separation, out)
