@@ -16,8 +16,9 @@ def best_of(function, repeat: int = 3):
 
 
 def _is_time(key: str, value) -> bool:
-    """A wall-time figure (smaller is faster): ``*_s`` and ``*_us`` keys, per-step and per-second costs."""
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and (
+    """A measured wall-time figure (smaller is faster): ``*_s`` and ``*_us`` keys, per-step and
+    per-second costs; not the targets."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and not key.startswith("target") and (
         key.endswith(("_s", "_us")) or "us_per_step" in key or "wall_per" in key)
 
 
