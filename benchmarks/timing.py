@@ -17,8 +17,9 @@ def best_of(function, repeat: int = 3):
 
 def _is_time(key: str, value) -> bool:
     """A measured wall-time figure (smaller is faster): ``*_s`` and ``*_us`` keys, per-step and
-    per-second costs; not the targets."""
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and not key.startswith("target") and (
+    per-second costs; not the targets, simulated times, time steps or speeds."""
+    not_a_time = key.startswith("target") or "simulated_s" in key or "time_step" in key or key.endswith("_m_s")
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and not not_a_time and (
         key.endswith(("_s", "_us")) or "us_per_step" in key or "wall_per" in key)
 
 
