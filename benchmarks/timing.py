@@ -52,8 +52,9 @@ def compare_checkouts(script: str, argv: list, compare_src: str, rounds: int = 2
         for _ in range(max(1, rounds)):
             for name, src in sources.items():
                 env = {**os.environ, "PYTHONPATH": str(src), "NUMBA_CACHE_DIR": str(Path(caches) / name)}
-                out = subprocess.run([sys.executable, script, *argv], env=env, capture_output=True, text=True,
-                                     check=True)
+                out = subprocess.run([sys.executable, script, *argv], env=env, capture_output=True, text=True)
+                if out.returncode != 0:
+                    raise RuntimeError(f"{script} with {src} failed:\n{out.stderr[-2000:]}")
                 report = json.loads(out.stdout.strip().splitlines()[-1])
                 best = reports[name]
                 for key, value in report.items():
