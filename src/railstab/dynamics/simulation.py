@@ -58,7 +58,8 @@ class WheelsetOnRails:
     """The assembled model: parameters plus the flat arrays the kernel uses.
 
     ``wheels`` holds one wheel surface per contact pair, ``guess`` the pair table
-    (layout ``K.P_*``: wheel, rail, role, broad-phase window, first guess),
+    (record :data:`railstab.dynamics.kernel.PAIR` per row: wheel, rail, role,
+    broad-phase window, first guess; grouped for the kernels by :attr:`pairs`),
     ``pair_names`` the pairs' output-column prefixes.  :func:`build_model` gives the
     conical model's four pairs, :func:`wheelset_on_rails` any others.
     """
@@ -78,8 +79,18 @@ class WheelsetOnRails:
 
     @property
     def n_pairs(self) -> int:
-        """Number of contact pairs (rows of the pair table ``guess``, layout ``K.P_*``)."""
+        """Number of contact pairs (rows of the pair table ``guess``)."""
         return self.guess.shape[0]
+
+    @property
+    def pairs(self) -> K.Pairs:
+        """The kernel's wheel-rail links: pair table, wheel surfaces, solver options, contact law."""
+        return K.Pairs(self.guess, self.wheels, self.options, self.law)
+
+    @property
+    def track(self) -> K.Track:
+        """The kernel's rails: surfaces and their pose."""
+        return K.Track(self.rails, self.rail_pos, self.rail_rot)
 
     @property
     def columns(self) -> tuple:
@@ -93,15 +104,12 @@ class WheelsetOnRails:
             mask &= self.guess[:, K.P_ROLE] == role
         return np.flatnonzero(mask)
 
-    def fresh_contact_state(self):
+    def fresh_contact_state(self) -> K.Contacts:
         """Coordinates (NaN: geometric first guess), empty history, outputs, statuses."""
         n = self.n_pairs
-        coords = np.full((n, 4), np.nan)
-        history = np.zeros((n, L.HISTORY_SIZE))
-        trial = np.zeros((n, L.HISTORY_SIZE))
-        pair_out = np.zeros((n, L.OUT_SIZE))
-        status = np.zeros(n, dtype=np.int64)
-        return coords, history, trial, pair_out, status
+        return K.Contacts(coords=np.full((n, 4), np.nan), history=np.zeros((n, L.HISTORY_SIZE)),
+                          trial=np.zeros((n, L.HISTORY_SIZE)), out=np.zeros((n, L.OUT_SIZE)),
+                          status=np.zeros(n, dtype=np.int64))
 
 
 def build_model(wheelset, nonlinear: NonlinearParams) -> WheelsetOnRails:
@@ -179,18 +187,16 @@ def contact_creep_law(system: "WheelsetOnRails"):
 
 
 def set_creep_law(system: "WheelsetOnRails", law) -> None:
-    """Write a :class:`railstab.creep.CreepLaw` into the model vector (slots ``M_CREEP_*``)."""
+    """Write a :class:`railstab.creep.CreepLaw` into the model record (its creep fields)."""
     from railstab.dynamics.params import CREEP_LAWS
 
-    m = system.model
-    m[K.M_CREEP_LAW] = CREEP_LAWS.index(law.name)
-    m[K.M_MU] = law.friction
-    m[K.M_CREEP_N] = law.normal_force
-    m[K.M_CREEP_A:K.M_CREEP_A + 2] = law.semi_axis_a, law.semi_axis_b
-    m[K.M_CREEP_F:K.M_CREEP_F + 4] = law.f11, law.f22, law.f23, law.f33
-    m[K.M_CREEP_FOLLOWS] = 1.0 if law.follows_load else 0.0
-    m[K.M_CREEP_OPT:K.M_CREEP_OPT + 4] = 0.0
-    m[K.M_CREEP_OPT:K.M_CREEP_OPT + min(4, law.options.size)] = law.options[:4]
+    options = np.zeros(K.MODEL.width("creep_options"))
+    n = min(options.size, law.options.size)
+    options[:n] = law.options[:n]
+    K.MODEL.pack(system.model, creep_law=CREEP_LAWS.index(law.name), friction=law.friction,
+                 creep_load=law.normal_force, semi_axes=(law.semi_axis_a, law.semi_axis_b),
+                 creep_coefficients=(law.f11, law.f22, law.f23, law.f33),
+                 follows_load=1.0 if law.follows_load else 0.0, creep_options=options)
 
 
 def with_flange_window(system: "WheelsetOnRails", window: float) -> "WheelsetOnRails":
@@ -220,39 +226,28 @@ def _assemble(wheelset, nonlinear: NonlinearParams, geometry) -> "WheelsetOnRail
 
 
 def _model_vector(wheelset, nonlinear: NonlinearParams, y_climb: float, y_fall: float) -> np.ndarray:
-    """Model vector (layout ``M_*``) of the parameters; vertical spring and creep law set later."""
-    model = np.zeros(K.MODEL_SIZE)
-    model[K.M_MASS] = wheelset.mass
-    model[K.M_INERTIA:K.M_INERTIA + 3] = (wheelset.roll_inertia, wheelset.spin_inertia,
-                                          wheelset.yaw_inertia)
-    model[K.M_LOAD] = nonlinear.vertical_load
-    model[K.M_GRAVITY] = nonlinear.gravity
-    model[K.M_SPEED] = nonlinear.speed
-    model[K.M_KY] = wheelset.lateral_stiffness
-    model[K.M_KPSI] = wheelset.yaw_stiffness
-    model[K.M_DT] = nonlinear.time_step
-    model[K.M_Y_CLIMB] = y_climb
-    model[K.M_Y_FALL] = y_fall
-    model[K.M_RISE] = nonlinear.flange_height
-    model[K.M_Z_REF] = wheelset.rolling_radius
-    model[K.M_HALF] = wheelset.half_contact_spacing
-    model[K.M_CY] = nonlinear.lateral_damping
-    model[K.M_CPSI] = nonlinear.yaw_damping
-    model[K.M_BUMP_CLEARANCE] = nonlinear.bump_stop_clearance
-    model[K.M_BUMP_K] = nonlinear.bump_stop_stiffness
-    model[K.M_CZ] = nonlinear.vertical_damping
-    model[K.M_KPHI], model[K.M_CPHI] = nonlinear.roll_stiffness, nonlinear.roll_damping
-    model[K.M_TANGENTIAL] = (K.TANGENTIAL_CREEP if nonlinear.tangential_law == "creep"
-                             else K.TANGENTIAL_PENALTY)
-    return model
+    """Model record (:data:`railstab.dynamics.kernel.MODEL`) of the parameters; vertical spring and
+    creep law set later."""
+    return K.MODEL.pack(
+        mass=wheelset.mass,
+        inertia=(wheelset.roll_inertia, wheelset.spin_inertia, wheelset.yaw_inertia),
+        load=nonlinear.vertical_load, gravity=nonlinear.gravity, speed=nonlinear.speed,
+        lateral_stiffness=wheelset.lateral_stiffness, yaw_stiffness=wheelset.yaw_stiffness,
+        time_step=nonlinear.time_step, y_climb=y_climb, y_fall=y_fall, rise=nonlinear.flange_height,
+        z_ref=wheelset.rolling_radius, half_spacing=wheelset.half_contact_spacing,
+        lateral_damping=nonlinear.lateral_damping, yaw_damping=nonlinear.yaw_damping,
+        bump_clearance=nonlinear.bump_stop_clearance, bump_stiffness=nonlinear.bump_stop_stiffness,
+        vertical_damping=nonlinear.vertical_damping, roll_stiffness=nonlinear.roll_stiffness,
+        roll_damping=nonlinear.roll_damping,
+        tangential=K.TANGENTIAL_CREEP if nonlinear.tangential_law == "creep" else K.TANGENTIAL_PENALTY)
 
 
 def _finish(system: "WheelsetOnRails") -> "WheelsetOnRails":
     """Vertical spring unloaded at the settled height of the centred wheelset (if any)."""
     nonlinear, model = system.nonlinear, system.model
     if nonlinear.vertical_stiffness > 0.0:
-        model[K.M_Z_FRAME] = static_equilibrium(system, 0.0).vertical
-        model[K.M_KZ] = nonlinear.vertical_stiffness
+        K.MODEL.pack(model, z_frame=static_equilibrium(system, 0.0).vertical,
+                     vertical_stiffness=nonlinear.vertical_stiffness)
     return system
 
 
@@ -326,14 +321,10 @@ def make_state(position, yaw, roll, spin_rate, model: np.ndarray, speed: float) 
 
     The spin is about the axle (body y) [rad/s]; the velocity is (V, 0, 0).
     """
-    state = np.zeros(K.STATE_SIZE)
-    state[K.ST_POS:K.ST_POS + 3] = position
-    state[K.ST_VEL] = speed
     q = matrix_from_yaw_roll_spin(yaw, roll, 0.0)
-    state[K.ST_Q:K.ST_Q + 9] = q.reshape(9)
     omega_body = np.array([0.0, spin_rate, 0.0])
-    state[K.ST_PI:K.ST_PI + 3] = q @ (model[K.M_INERTIA:K.M_INERTIA + 3] * omega_body)
-    return state
+    return K.STATE.pack(position=position, velocity=(speed, 0.0, 0.0), rotation=q.reshape(9),
+                        momentum=q @ (model[K.MODEL.span("inertia")] * omega_body))
 
 
 @dataclass(frozen=True)
@@ -375,15 +366,13 @@ class StaticEquilibrium:
 def _static_wrench(system: WheelsetOnRails, z, roll, lateral, yaw, coords_out: bool = False):
     """Contact force, moment, pair outputs, statuses (and coordinates) of a pose at rest."""
     state = make_state((0.0, lateral, z), yaw, roll, 0.0, system.model, 0.0)
-    coords, history, trial, pair_out, status = system.fresh_contact_state()
-    law = _static_law(system.law)
-    force, torque = np.zeros(3), np.zeros(3)
-    K.contact_wrench(state, np.zeros(3), system.model, system.wheels, system.rails, system.rail_pos,
-                     system.rail_rot, system.guess, coords, system.options, law, history, trial, pair_out,
-                     status, force, torque)
+    contacts = system.fresh_contact_state()
+    wrench = K.Wrench(np.zeros(3), np.zeros(3))
+    K.contact_wrench(state, np.zeros(3), system.model, system.pairs._replace(law=_static_law(system.law)),
+                     system.track, contacts, wrench)
     if coords_out:
-        return force, torque, pair_out, status, coords
-    return force, torque, pair_out, status
+        return wrench.force, wrench.torque, contacts.out, contacts.status, contacts.coords
+    return wrench.force, wrench.torque, contacts.out, contacts.status
 
 
 def _static_law(law: np.ndarray) -> np.ndarray:
@@ -562,16 +551,14 @@ def run_from(system: WheelsetOnRails, equilibrium: StaticEquilibrium, progress: 
     """Time loop from a settled state, in compiled chunks (see :func:`simulate`)."""
     nl = system.nonlinear
     state = initial_state(system, equilibrium)
-    coords, history, trial, pair_out, status = system.fresh_contact_state()
-    force, torque = np.zeros(3), np.zeros(3)
-    K.total_wrench(state, system.model, system.wheels, system.rails, system.rail_pos, system.rail_rot,
-                   system.guess, coords, system.options, system.law, history, trial, pair_out, status, force,
-                   torque)
-    history[:] = trial
+    pairs, track, contacts = system.pairs, system.track, system.fresh_contact_state()
+    wrench = K.Wrench(np.zeros(3), np.zeros(3))
+    K.total_wrench(state, system.model, pairs, track, contacts, wrench)
+    contacts.history[:] = contacts.trial
     stride, n_total = nl.output_stride, nl.n_steps
     columns = system.columns
     rows = np.full((n_total // stride + 2, len(columns)), np.nan)
-    K.write_row(state, system.model, pair_out, rows[0])
+    K.write_row(state, system.model, contacts.out, rows[0])
     n_rows, done, code = 1, 0, 0
     event_times = np.full(E.N_EVENTS, -1.0)
     mask = E.stop_mask(nl.stop_on)
@@ -582,10 +569,8 @@ def run_from(system: WheelsetOnRails, equilibrium: StaticEquilibrium, progress: 
     try:
         while done < n_total:
             n = min(chunk, n_total - done)
-            code, steps, written = K.run_steps(
-                state, system.model, system.wheels, system.rails, system.rail_pos, system.rail_rot,
-                system.guess, coords, system.options, system.law, history, trial, pair_out, status, force, torque, n,
-                stride, rows, n_rows, mask, event_times)
+            log = K.Log(rows, n_rows, stride, mask, event_times)
+            code, steps, written = K.run_steps(state, system.model, pairs, track, contacts, wrench, n, log)
             done += steps
             n_rows += written
             if bar is not None:
