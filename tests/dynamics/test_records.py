@@ -6,7 +6,7 @@ import pytest
 from railstab.dynamics import kernel as K
 from railstab.dynamics.records import Field, Layout
 from railstab.dynamics.simulation import build_model
-from railstab.dynamics.studies import ws_model
+from railstab.analysis.studies import ws_model
 
 
 def test_layout_offsets_follow_the_field_sizes():
