@@ -5,7 +5,7 @@ with the linear creep law (``tangential_law = "creep"``) is Carter's model
 plus the contact geometry Carter linearises away.  This module measures the
 effective parameters from the model's static equilibria at small +-y and finds
 the 3D model's critical speed from time simulations, so that the two can be
-compared term by term (issue 5):
+compared term by term:
 
 - equivalent conicity lambda_e = (dDelta r/dy)/2 at y -> 0, Delta r = r_L - r_R
   the rolling radii (distances of the wheel contact points from the axle);

@@ -1,4 +1,4 @@
-"""Numerical linearisation of the 3D wheelset about pure rolling (issue 5, check (b)).
+"""Numerical linearisation of the 3D wheelset about pure rolling.
 
 The compiled time loop is a map x_{k+n} = Phi(x_k) of the state; about the
 steady pure rolling of the centred wheelset (settled pose, spin V/r_A with

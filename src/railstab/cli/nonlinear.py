@@ -48,7 +48,7 @@ def _add_common(parser, model_help: str, command: str) -> None:
 
 
 def register_simulate(simulate_subparsers) -> None:
-    """Add ``nonlinear`` under the lead's ``railstab simulate``."""
+    """Add ``nonlinear`` under ``railstab simulate``."""
     parser = simulate_subparsers.add_parser(
         "nonlinear", help="nonlinear 3D wheelset on rails with master-master contact (WS01-WS04)")
     _add_common(parser, "one or more of WS01 WS02 WS03 WS04 (the paper's presets); several "

@@ -7,7 +7,7 @@ circle.  Pairs: left tread, left flank, right tread, right flank.
 
 :class:`ContactPair` and :func:`pair_table` describe the pairs of any model to
 the kernel (the conical model's four here, the pieces of a real profile in
-:mod:`railstab.profiles.nonlinear`).
+:mod:`railstab.dynamics.profiled`).
 """
 
 from __future__ import annotations

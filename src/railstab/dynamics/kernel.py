@@ -49,7 +49,7 @@ moment; ``log`` (:class:`~railstab.dynamics.records.Log`) the output rows and
 events of a run.  The surface, option, law and output vectors follow
 :mod:`railstab.contact.kernels.layout`.  The conical model has four links: left
 tread, left flank, right tread, right flank; a real profile has several pieces
-per wheel (:mod:`railstab.profiles.nonlinear`).  More links are more rows of
+per wheel (:mod:`railstab.dynamics.profiled`).  More links are more rows of
 the pair table, not another kernel.
 """
 

@@ -119,7 +119,7 @@ def build_model(wheelset, nonlinear: NonlinearParams) -> WheelsetOnRails:
     -----
     ``flange_clearance`` is the lateral displacement of the axle centre at which
     the settled, unyawed wheelset touches the rail with a flank.  The
-    profile-plane closed form of :func:`railstab.dynamics.track.flank_junction`
+    profile-plane closed form of :func:`railstab.dynamics.wheel_geometry.flank_junction`
     ignores the roll of the settled wheelset (which carries the wheel's
     lower part r0 phi ~ 7 % of y further out) and the penetration, so the flank
     is moved along the axle by the measured flank gap / sin(alpha_f) until the
@@ -257,7 +257,7 @@ def wheelset_on_rails(wheelset, nonlinear: NonlinearParams, wheels, rails, pairs
     """Assemble the wheelset-on-rails model on given contact surfaces and pairs.
 
     The hook for wheels and rails other than the conical ones of :func:`build_model`
-    (real profiles: :func:`railstab.profiles.nonlinear.profiled_model`).
+    (real profiles: :func:`railstab.dynamics.profiled.profiled_model`).
 
     Parameters
     ----------
@@ -284,7 +284,7 @@ def wheelset_on_rails(wheelset, nonlinear: NonlinearParams, wheels, rails, pairs
         Local-solver options (default: :func:`railstab.dynamics.contact_model.solver_options`).
     geometry : WheelGeometry, optional
         Conical reference geometry (contact angle of the static start); default
-        :func:`railstab.dynamics.track.wheel_geometry` of the parameters.
+        :func:`railstab.dynamics.wheel_geometry.wheel_geometry` of the parameters.
 
     Returns
     -------

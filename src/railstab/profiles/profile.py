@@ -1,6 +1,6 @@
 """A wheel or rail profile: a point list with an evaluator, CSV input/output, smoothing.
 
-Profile files are CSV point lists in millimetres (DESIGN.md: mm in profile files):
+Profile files are CSV point lists in millimetres (SI inside, mm only in profile files):
 two columns ``lateral_mm, height_mm``, optional ``#`` comment lines and an optional
 header line of names.  Coordinates follow :mod:`railstab.profiles.standard`: a wheel
 from the taping line (field side positive, flange negative, height radially

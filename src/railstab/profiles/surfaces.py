@@ -1,4 +1,4 @@
-"""Real profiles as master surfaces of :mod:`railstab.contact` (issue 6, part 4).
+"""Real profiles as master surfaces of :mod:`railstab.contact`.
 
 - :func:`wheel_surface`: a wheel of a :class:`WheelsetTrack` as a
   :class:`~railstab.contact.RevolutionSurface` in the wheelset body frame (body y

@@ -1,7 +1,7 @@
 """A wheelset on track: wheel and rail profiles placed by gauge, flange back spacing
 and rail inclination, sampled into the arrays of :mod:`railstab.profiles.kernels`.
 
-Frames (DESIGN.md): x forward, y lateral (left), z up.  The rails are placed so
+Frames (README, Conventions): x forward, y lateral (left), z up.  The rails are placed so
 that their gauge points (on the gauge face, ``gauge_depth`` below the top of the
 inclined rail) are ``gauge`` apart; the wheels so that the backs of the flanges
 (s = -70 mm for S1002) are ``flange_back_spacing`` apart.
