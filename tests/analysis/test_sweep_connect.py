@@ -10,14 +10,13 @@ import socket
 import subprocess
 import threading
 
+import distributed
 import pandas as pd
 import pytest
 
 from railstab.analysis.sweep import run_sweep
 from railstab.analysis.sweep.cluster import dask_client, scheduler_security
 from railstab.errors import RailstabInputError
-
-distributed = pytest.importorskip("distributed")
 
 #: Longest a bounded connection attempt may take before the test calls it a hang [s]; the
 #: attempts use a 2 s timeout, Dask's own handshake wait would be 75 s or more.

@@ -191,7 +191,6 @@ def test_a_failed_connection_leaves_out_as_it_was(tmp_path):
      "PEM certificate"),
 ])
 def test_tls_options(tmp_path, monkeypatch, args, words, one_line_error):
-    pytest.importorskip("distributed")
     monkeypatch.chdir(tmp_path)
     (tmp_path / "not_a.pem").write_text("not a certificate")
     out = tmp_path / "r"
