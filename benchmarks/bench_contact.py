@@ -121,9 +121,11 @@ def _time(fn, repeat=5):
 
 
 def _compile_times():
+    # run_path does not put the script's folder on sys.path: its `timing` import needs it
+    here = os.path.abspath(__file__)
     code = ("import time; t = time.perf_counter(); import sys; sys.argv = ['x', '--warmup'];"
-            "import runpy; runpy.run_path(%r, run_name='__main__');"
-            "print(time.perf_counter() - t)") % os.path.abspath(__file__)
+            "sys.path.insert(0, %r); import runpy; runpy.run_path(%r, run_name='__main__');"
+            "print(time.perf_counter() - t)") % (os.path.dirname(here), here)
     with tempfile.TemporaryDirectory() as cache:
         # numba writes its cache to NUMBA_CACHE_DIR when set: an empty directory forces
         # a cold compile in the first subprocess, the second one loads what it wrote
