@@ -28,7 +28,7 @@ import traceback
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from railstab.cli import main
@@ -118,6 +118,7 @@ class Sandbox:
             signal.signal(signal.SIGALRM, previous_handler)
             os.chdir(previous_cwd)
         err = stderr.getvalue()
+        event(f"exit {status}")  # --hypothesis-show-statistics: how many cases ran, how many were refused
         assert status in (0, 2), f"exit {status} for railstab {argv!r}:\n{err}"
         assert "Traceback" not in err, f"traceback for railstab {argv!r}:\n{err}"
         if status == 2:
@@ -129,6 +130,9 @@ class Sandbox:
         # Every file in the sandbox before the case is the user's (fresh sandbox): none may go.
         lost = sorted(k for k, v in before.items() if v[0] == "file" and after.get(k) != v)
         assert not lost, f"railstab {argv!r} changed or removed the user's files {lost}"
+        # The folders that lead to --out may be made, as folders and nothing else.
+        ancestors = {str(a) for a in Path(out_rel).parents} if out_rel is not None else set()
+        changed -= {k for k in ancestors if after.get(k, ("dir",))[0] == "dir"}
         outside = sorted(k for k in changed if out_rel is None or not _inside(k, out_rel))
         assert not outside, f"railstab {argv!r} wrote outside --out {out!r}: {outside}"
         if status != 0:
@@ -214,7 +218,39 @@ def config_text(draw) -> str:
 
 
 profile_row = st.tuples(number_text, number_text).map(lambda r: f"{r[0]},{r[1]}")
+
+
+def _in_range(low: float, high: float):
+    """Text of a number in a plausible range, or (about one time in five) any number text."""
+    valid = st.floats(low, high).map(lambda v: f"{v:.6g}")
+    return st.integers(0, 9).flatmap(lambda k: valid if k < 8 else number_text)
+
+
+#: The shipped S1002 profile: the start of real profile files that are then damaged.
+S1002_LINES = (Path(__file__).parents[2] / "src" / "railstab" / "data" / "profiles" / "s1002.csv"
+               ).read_text().splitlines()
+
+
+@st.composite
+def damaged_real_profile(draw) -> str:
+    """The S1002 CSV with a few rows dropped, duplicated, reversed or overwritten."""
+    lines = list(S1002_LINES)
+    for _ in range(draw(st.integers(0, 3))):
+        k = draw(st.integers(4, len(lines) - 1))
+        action = draw(st.sampled_from(["drop", "duplicate", "swap", "overwrite"]))
+        if action == "drop":
+            del lines[k]
+        elif action == "duplicate":
+            lines.insert(k, lines[k])
+        elif action == "swap" and k + 1 < len(lines):
+            lines[k], lines[k + 1] = lines[k + 1], lines[k]
+        else:
+            lines[k] = draw(profile_row)
+    return "\n".join(lines) + "\n"
+
+
 profile_csv = st.one_of(
+    damaged_real_profile(),
     st.lists(profile_row, max_size=12).map("\n".join),
     st.lists(st.tuples(st.floats(-70, 70), st.floats(-30, 5)), min_size=0, max_size=8).map(
         lambda rows: "y_mm,z_mm\n" + "\n".join(f"{a:.4f},{b:.4f}" for a, b in rows)),
@@ -268,7 +304,8 @@ def test_config_files(text, command):
 
 
 @FUZZ
-@given(speed=number_text, duration=number_text, dt=number_text, y0=number_text, out=out_path)
+@given(speed=_in_range(1.0, 100.0), duration=_in_range(0.05, 2.0), dt=_in_range(1e-3, 1e-2),
+       y0=_in_range(-0.02, 0.02), out=out_path)
 def test_simulate_linear_options(speed, duration, dt, y0, out):
     box = Sandbox()
     try:
