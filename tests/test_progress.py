@@ -23,4 +23,4 @@ def test_plain_progress_prints_whole_lines_with_a_time_to_go(monkeypatch):
 def test_plain_progress_is_used_off_a_terminal_and_nothing_when_disabled(monkeypatch):
     monkeypatch.setattr(progress.sys.stderr, "isatty", lambda: False, raising=False)
     assert isinstance(progress.progress_bar(5, "x", "design"), progress.PlainProgress)
-    assert progress.progress_bar(5, "x", "design", enabled=False) is None
+    assert isinstance(progress.progress_bar(5, "x", "design", enabled=False), progress.NoProgress)

@@ -347,7 +347,9 @@ def _write_errors_as_input(option: str, given: str, ours, kind: str = "folder"):
     except OSError as exc:
         names = [Path(os.path.abspath(os.fsdecode(f))) for f in (exc.filename, exc.filename2)
                  if isinstance(f, (str, bytes, os.PathLike))]
-        if names and not any(ours(n) for n in names):
+        # Only errors on our own paths are about --out: one that names no file (a
+        # broken pipe while printing, say) belongs to whatever raised it.
+        if not names or not any(ours(n) for n in names):
             raise
         reason = exc.strerror or str(exc)
         raise RailstabInputError(option, given, f"a {kind} where the results can be written ({reason})") from None

@@ -62,13 +62,13 @@ class NoProgress:
 
 
 def progress_bar(total: float, desc: str, unit: str, enabled: bool = True, initial: float = 0.0, **tqdm_options):
-    """A progress reporter for ``total`` units of work: None when disabled.
+    """A progress reporter for ``total`` units of work (:class:`NoProgress` when disabled).
 
     On a terminal (stderr a tty) a tqdm bar with ETA, with ``tqdm_options``;
     elsewhere a :class:`PlainProgress` printing whole lines.
     """
     if not enabled:
-        return None
+        return NoProgress()
     if not sys.stderr.isatty():
         return PlainProgress(total, desc, initial)
     from tqdm import tqdm

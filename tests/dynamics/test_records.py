@@ -39,6 +39,15 @@ def test_kernel_layouts_cover_every_slot_once(layout):
     assert np.all(covered == 1)
 
 
+def test_the_widths_the_kernels_read_are_the_declared_ones():
+    """The kernels read these fields slot by slot (M_CREEP_F + 3, M_INERTIA + 2, a 3x3 rotation...);
+    a change of width in a declaration must fail here, not shift what the kernels read."""
+    widths = {"creep_options": 4, "semi_axes": 2, "creep_coefficients": 4, "inertia": 3}
+    assert {name: K.MODEL.width(name) for name in widths} == widths
+    assert {name: K.STATE.width(name) for name in ("position", "velocity", "rotation", "momentum")} == \
+        {"position": 3, "velocity": 3, "rotation": 9, "momentum": 3}
+
+
 def test_the_model_record_holds_the_parameters_by_name():
     wheelset, nonlinear = ws_model("WS02")
     model = K.MODEL.unpack(build_model(wheelset, nonlinear).model)

@@ -241,8 +241,6 @@ def terms_critical_speed(terms, low: float = 20.0, high: float = 200.0) -> float
     (:mod:`railstab.linear.carter`), scanned on a geometric grid and refined
     by Brent's method.
     """
-    from scipy.optimize import brentq
-
     from railstab.linear.carter import damping_matrix, mass_matrix, stiffness_matrix
     from railstab.linear.state import state_matrix
 

@@ -37,7 +37,8 @@ HUNTING_MAX_FREQUENCY = 2.0 * math.pi * 30.0
 
 
 def settled_contacts(system, lateral: float):
-    """(equilibrium, [(rolling radius [m], contact angle [rad], N [N]) left, right])."""
+    """(equilibrium, [(rolling radius [m], contact angle [rad], N [N], contact normal, axle direction)
+    for the left and the right tread])."""
     eq = static_equilibrium(system, lateral)
     _, _, pair_out, _ = _static_wrench(system, eq.vertical, eq.roll, lateral, 0.0)
     centre = np.array([0.0, lateral, eq.vertical])

@@ -8,7 +8,7 @@ import numpy as np
 
 from railstab.cli.common import (
     add_config_arguments, add_out_argument, check_out, config_from_args, option_number,
-    option_type, print_json, staged_out,
+    option_type, printed_json, staged_out,
 )
 from railstab.errors import RailstabInputError
 from railstab.io import write_csv_atomic, write_json_atomic
@@ -108,13 +108,6 @@ def _track(args):
     return config, track_from_config(config, **overrides)
 
 
-def _emit(args, summary: dict, lines: list[str]) -> None:
-    if args.json:
-        print_json(summary)
-    else:
-        print("\n".join(lines))
-
-
 def run_show(args) -> int:
     from railstab.profiles import write_profile_csv
     from railstab.analysis.profile_study import track_summary
@@ -136,7 +129,8 @@ def run_show(args) -> int:
              f"flange back spacing {track.flange_back_spacing:g} m, r0 {track.nominal_radius:g} m"]
     for key, value in summary["centred"].items():
         lines.append(f"  centred: {key:28s} {value:.6g}")
-    _emit(args, summary, lines)
+    if not printed_json(args, summary):
+        print("\n".join(lines))
     return 0
 
 
@@ -177,7 +171,8 @@ def run_contact_geometry(args) -> int:
                      f"{jump['wheel_from'] * 1e3:+.2f} -> {jump['wheel_to'] * 1e3:+.2f} mm")
     if summary["flange_contact_lateral"] is not None:
         lines.append(f"  flange contact (angle > 45 deg) from |y| = {summary['flange_contact_lateral'] * 1e3:.2f} mm")
-    _emit(args, summary, lines)
+    if not printed_json(args, summary):
+        print("\n".join(lines))
     return 0
 
 
@@ -213,5 +208,6 @@ def run_conicity(args) -> int:
     for method, values in study["summary"]["conicity_at"].items():
         text = ", ".join(f"{a}: {v:.4f}" if v is not None else f"{a}: n/a" for a, v in values.items())
         lines.append(f"  {method:12s} {text}")
-    _emit(args, study["summary"], lines)
+    if not printed_json(args, study["summary"]):
+        print("\n".join(lines))
     return 0

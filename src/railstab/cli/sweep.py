@@ -7,7 +7,7 @@ import math
 
 from railstab.analysis.sweep.designs import DISTRIBUTIONS, SAMPLING_METHODS
 from railstab.analysis.sweep.evaluators import available_analyses, get_evaluator
-from railstab.cli.common import add_config_arguments, config_from_args, option_number, print_json
+from railstab.cli.common import add_config_arguments, config_from_args, option_number, printed_json
 from railstab.errors import RailstabInputError
 from railstab.io import check_output_path
 
@@ -114,9 +114,7 @@ def run_sweep_command(args) -> int:
     summary = _summary(result, args.value, args.plots is not None)
     if args.plots and summary["value"] is not None:
         summary["figures"] = _plots(result.frame, result.plan.designs.definition(), args.plots, summary["value"])
-    if args.json:
-        print_json(summary)
-    else:
+    if not printed_json(args, summary):
         _print_summary(summary)
     return 0
 

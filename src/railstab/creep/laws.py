@@ -5,10 +5,12 @@ Every law has a compiled kernel with the same signature,
     kernel(xi_x, xi_y, spin, normal_force, friction, speed,
            semi_axis_a, semi_axis_b, f11, f22, f23, f33, options) -> (F_x, F_y, M_z)
 
-(floats in SI units, ``options`` a float64 array of law-specific settings), so a
-time integrator compiled with numba can take the kernel and its arguments from
-a :class:`CreepLaw` (``law.kernel``, ``law.options``) and call it at each
-contact point without allocating.  With a Hertz contact the ellipse and the
+(floats in SI units, ``options`` a float64 array of law-specific settings).  A
+time integrator compiled with numba takes the law's integer code and arguments
+from a :class:`CreepLaw` (``law.code``, ``law.options``) and calls
+:func:`law_forces`, which dispatches on the code, at each contact point without
+allocating.  A compiled function is never passed as an argument: numba's cache
+would add entries for it in every process.  With a Hertz contact the ellipse and the
 coefficients follow the load: :func:`scale_with_load`.
 
 Sign convention: wheel relative to rail, forces on the wheel opposing the

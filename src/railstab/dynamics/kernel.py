@@ -169,12 +169,10 @@ M_Y_CLIMB, M_Y_FALL, M_RISE, M_Z_REF = MODEL["y_climb"], MODEL["y_fall"], MODEL[
 M_TANGENTIAL, M_CREEP_LAW, M_MU = MODEL["tangential"], MODEL["creep_law"], MODEL["friction"]
 M_CREEP_N, M_CREEP_A, M_CREEP_F = MODEL["creep_load"], MODEL["semi_axes"], MODEL["creep_coefficients"]
 M_CREEP_FOLLOWS, M_CREEP_OPT = MODEL["follows_load"], MODEL["creep_options"]
-MODEL_SIZE = MODEL.size
 
 P_T_WHEEL, P_DT_WHEEL, P_T_RAIL = PAIR["t_wheel"], PAIR["dt_wheel"], PAIR["t_rail"]
 P_WHEEL, P_RAIL, P_ROLE, P_PIECE = PAIR["wheel"], PAIR["rail"], PAIR["role"], PAIR["piece"]
 P_WINDOW, P_WINDOW_HI, P_FULL_LO, P_FULL_HI = PAIR["window"], PAIR["window_hi"], PAIR["full_lo"], PAIR["full_hi"]
-PAIR_SIZE = PAIR.size
 
 TANGENTIAL_PENALTY = 0  #: Coulomb-penalty law of railstab.contact (the paper's)
 TANGENTIAL_CREEP = 1    #: creep law of railstab.creep at the master-master contact point

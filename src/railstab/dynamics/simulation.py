@@ -188,12 +188,10 @@ def contact_creep_law(system: "WheelsetOnRails"):
 
 def set_creep_law(system: "WheelsetOnRails", law) -> None:
     """Write a :class:`railstab.creep.CreepLaw` into the model record (its creep fields)."""
-    from railstab.dynamics.params import CREEP_LAWS
-
     options = np.zeros(K.MODEL.width("creep_options"))
     n = min(options.size, law.options.size)
     options[:n] = law.options[:n]
-    K.MODEL.pack(system.model, creep_law=CREEP_LAWS.index(law.name), friction=law.friction,
+    K.MODEL.pack(system.model, creep_law=law.code, friction=law.friction,
                  creep_load=law.normal_force, semi_axes=(law.semi_axis_a, law.semi_axis_b),
                  creep_coefficients=(law.f11, law.f22, law.f23, law.f33),
                  follows_load=1.0 if law.follows_load else 0.0, creep_options=options)

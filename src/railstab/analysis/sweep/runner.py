@@ -53,7 +53,7 @@ from railstab.analysis.sweep.store import (
 from railstab.errors import RailstabInputError
 from railstab.io import to_jsonable
 from railstab.params import Config, load_config
-from railstab.progress import NoProgress, progress_bar
+from railstab.progress import progress_bar
 
 #: Work per batch [s] the default batch size aims at for per-design analyses:
 #: large against Dask's ~ms scheduling cost per task, small enough to balance
@@ -401,9 +401,8 @@ def _frame(tables: dict):
 def _progress_bar(plan: SweepPlan, done: set, enabled: bool):
     """A bar on a terminal, whole lines elsewhere (:mod:`railstab.progress`); a silent one if disabled."""
     initial = int(sum(np.subtract(*plan.batch_range(b)[::-1]) for b in done))
-    bar = progress_bar(plan.designs.size, f"sweep {plan.evaluator.name}", "design", enabled, initial,
-                       dynamic_ncols=True)
-    return bar if bar is not None else NoProgress()
+    return progress_bar(plan.designs.size, f"sweep {plan.evaluator.name}", "design", enabled, initial,
+                        dynamic_ncols=True)
 
 
 def plot_roles(designs_definition: dict) -> tuple[list, list]:

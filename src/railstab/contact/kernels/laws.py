@@ -48,7 +48,6 @@ from numba import njit
 
 from railstab.contact.kernels import layout as L
 from railstab.contact.kernels.geometry import surface_world
-from railstab.contact.kernels.linalg import cross
 from railstab.contact.kernels.local_problem import make_workspace, solve_local_ws
 
 
@@ -86,14 +85,19 @@ def rotate_to_normal(n_old, n_new, v, out):
 
     Rodrigues: R = I + [k]x + [k]x² / (1 + c), k = n_old × n_new, c = n_old·n_new.
     """
-    k, kv, kkv = np.empty(3), np.empty(3), np.empty(3)
-    cross(n_old, n_new, k)
-    cross(k, v, kv)
-    cross(k, kv, kkv)
+    # Written out in scalars: this runs for every pair and step, and three scratch
+    # vectors for the shared ``cross`` would be three allocations each time.
+    k0 = n_old[1] * n_new[2] - n_old[2] * n_new[1]
+    k1 = n_old[2] * n_new[0] - n_old[0] * n_new[2]
+    k2 = n_old[0] * n_new[1] - n_old[1] * n_new[0]
     c = n_old[0] * n_new[0] + n_old[1] * n_new[1] + n_old[2] * n_new[2]
+    kv0 = k1 * v[2] - k2 * v[1]
+    kv1 = k2 * v[0] - k0 * v[2]
+    kv2 = k0 * v[1] - k1 * v[0]
     f = 1.0 / (1.0 + c) if c > -1.0 + 1e-12 else 0.0
-    for i in range(3):
-        out[i] = v[i] + kv[i] + f * kkv[i]
+    out[0] = v[0] + kv0 + f * (k1 * kv2 - k2 * kv1)
+    out[1] = v[1] + kv1 + f * (k2 * kv0 - k0 * kv2)
+    out[2] = v[2] + kv2 + f * (k0 * kv1 - k1 * kv0)
 
 
 @njit(cache=True)
