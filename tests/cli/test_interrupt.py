@@ -133,14 +133,47 @@ def test_ctrl_c_a_library_swallows_still_ends_the_command(monkeypatch, capsys):
                                                object=None))
         raise RuntimeError("no compiled object yet")
 
-    monkeypatch.setattr(config_cmds, "run_presets", compiling)
+    assert_ends_as_interrupted(monkeypatch, capsys, compiling)
+    # any other error is still an error
+    monkeypatch.setattr(config_cmds, "run_presets", lambda args: 1 / 0)
+    with pytest.raises(ZeroDivisionError):
+        main(["presets"])
+
+
+def test_ctrl_c_handed_to_the_unraisable_hook_by_python_itself_prints_one_line(monkeypatch, capsys):
+    """The same, with the interpreter itself calling the hook (as it does for the ctypes callback:
+    an exception it cannot raise, here from a ``__del__``): the hook must not raise the
+    KeyboardInterrupt again inside itself, where the interpreter prints "Exception ignored in
+    sys.unraisablehook" with a traceback; the command still ends at the next chance, also where
+    the library goes on."""
+
+    class Callback:
+        def __del__(self):
+            raise self.exc
+
+    def compiling(args):
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(30)
+        except KeyboardInterrupt as exc:
+            callback = Callback()
+            callback.exc = exc
+            del callback  # the interpreter hands the exception to sys.unraisablehook
+        for _ in range(5000):  # the compiler goes on, and would finish: the interrupt must end it
+            time.sleep(0.001)
+        return 0
+
+    assert_ends_as_interrupted(monkeypatch, capsys, compiling)
+
+
+def assert_ends_as_interrupted(monkeypatch, capsys, command):
+    """``railstab presets`` running ``command`` ends with exit 130 and one line on stderr."""
+    from railstab.cli import config_cmds, main
+
+    monkeypatch.setattr(config_cmds, "run_presets", command)
     previous = signal.signal(signal.SIGINT, signal.default_int_handler)  # as in a railstab process
     try:
         assert main(["presets"]) == 130
     finally:
         signal.signal(signal.SIGINT, previous)
     assert capsys.readouterr().err.strip() == "railstab: interrupted"
-    # any other error is still an error
-    monkeypatch.setattr(config_cmds, "run_presets", lambda args: 1 / 0)
-    with pytest.raises(ZeroDivisionError):
-        main(["presets"])

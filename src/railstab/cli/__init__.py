@@ -101,9 +101,22 @@ def _noting_interrupts():
         yield noted
         return
     unraisable = sys.unraisablehook
+    timers: list = []
+    closing = False
 
     def note(signum, frame):
+        if closing:  # a repeat of one already raised, arriving as the command ends
+            return
         noted.append(signum)
+        if _inside(frame, swallowed.__code__):
+            # swallowed()'s own interrupt_main(), handled while the hook still runs: an exception
+            # raised in the hook is printed as "Exception ignored in sys.unraisablehook" with a
+            # traceback, so raise it again shortly, from another thread, once the hook is left
+            timer = threading.Timer(0.01, _thread.interrupt_main)
+            timer.daemon = True
+            timers.append(timer)
+            timer.start()
+            return
         raise KeyboardInterrupt
 
     def swallowed(report):
@@ -118,8 +131,23 @@ def _noting_interrupts():
     try:
         yield noted
     finally:
+        closing = True
+        for timer in timers:
+            timer.cancel()
+            timer.join()
+        # signal.signal() runs a pending handler first: a timer's late signal goes to note(), not
+        # to the default handler (a KeyboardInterrupt after the command has ended)
         signal.signal(signal.SIGINT, signal.default_int_handler)
         sys.unraisablehook = unraisable
+
+
+def _inside(frame, code) -> bool:
+    """True where ``frame`` or one of its callers runs ``code``."""
+    while frame is not None:
+        if frame.f_code is code:
+            return True
+        frame = frame.f_back
+    return False
 
 
 if __name__ == "__main__":  # pragma: no cover
