@@ -20,12 +20,17 @@ measured in the same run (ratios; these machines are noisy):
 - the batches' CPU time as well (they run on one thread: their wall time on an idle core);
 - the stages of both batches (``certificate="auto"``), wall time per design in each: the
   base's critical speed and the predicted starts, the Hopf Newton, the eigenpairs just
-  below, the certificates (with the cells' bases), the eigenvalue check, the rest.
+  below, the certificates (with the cells' bases), the eigenvalue check, the rest;
+- ``railstab sweep`` on the same three fields (``--sweep-designs`` Latin-hypercube designs
+  within +-``--spread``, serial, Parquet): its rate after set-up (the batch, each design's
+  unstable mode named, the field checks, the part files), against the same analysis
+  design by design (each design's own model, scan + Newton and eigen analysis: the
+  sweep's path for fields the batch cannot take) on 40 of them.
 
 ``--compare-src OTHER/src [--rounds 2]`` runs the whole benchmark with this checkout's
 ``src`` and another one's, alternately, and prints both reports and the ratios.
 
-Run: python benchmarks/bench_vehicle_linear.py [--designs 2000] [--spread 0.1] [--repeat 3]
+Run: python benchmarks/bench_vehicle_linear.py [--designs 2000] [--spread 0.1] [--repeat 3] [--sweep-designs 20000]
 """
 
 from __future__ import annotations
@@ -61,6 +66,7 @@ def main(argv=None) -> dict:
     parser.add_argument("--spread", type=float, default=0.1)
     parser.add_argument("--narrow", type=float, default=0.03)
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--sweep-designs", type=int, default=20000)
     args = parser.parse_args(argv)
     model = VehicleModel(load_config("dtu-car").vehicle)
     critical_speed(model, method="newton", points=40)  # imports, first calls
@@ -96,6 +102,7 @@ def main(argv=None) -> dict:
     certificate_cost = _certificate_cost(batch, values, result.speed, args.repeat)
     stages = {name: _stages(batch, batch_values, args.repeat) for name, batch_values in (("wide", values),
                                                                                        ("narrow", narrow))}
+    sweep_rate, alone_rate, sweep_batches = _sweep_rates(batch, args.spread, args.sweep_designs)
     report = {
         "machine": f"{platform.machine()} {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f}",
         "states": model.matrices.size,
@@ -128,6 +135,12 @@ def main(argv=None) -> dict:
         "certificate_per_design_s": certificate_cost,
         "certificate_to_eigvals_cost": certificate_cost / (eigen_solve / args.designs),
         "narrow_spread": args.narrow,
+        "sweep_designs": args.sweep_designs,
+        "sweep_batches": sweep_batches,
+        "sweep_designs_per_s": sweep_rate,
+        "sweep_design_by_design_per_s": alone_rate,
+        "ratio_sweep_to_design_by_design_rate": sweep_rate / alone_rate,
+        "ratio_sweep_to_batch_rate": sweep_rate / (args.designs / batched),
     }
     for name, (on, off, certified) in forced.items():
         report[f"{name}_certified"] = certified
@@ -155,6 +168,27 @@ def _certificate_cost(batch: VehicleBatch, values: np.ndarray, speed: float, rep
     speeds = np.full(count, speed)
     wall, _ = best_of(lambda: proof.certify(d, values - batch.base_values[None, :], speeds, *eigen), repeat)
     return wall / count
+
+
+def _sweep_rates(batch: VehicleBatch, spread: float, designs: int) -> tuple:
+    """Designs per second of ``railstab sweep`` over the batch's fields (after its set-up), of the
+    same analysis design by design (40 designs), and the sweep's batches."""
+    import tempfile
+
+    from railstab.analysis.sweep import run_sweep
+    from railstab.analysis.sweep.evaluators import VEHICLE_OUTPUTS, critical_speed_vehicle, evaluate_rows
+
+    config = load_config("dtu-car")
+    params = [f"vehicle.{name}=uniform({float(value) * (1 - spread)!r},{float(value) * (1 + spread)!r})"
+              for name, value in zip(PARAMETERS, batch.base_values)]
+    with tempfile.TemporaryDirectory() as folder:
+        run_sweep(config, params, samples=200, sampling="lhs", out=Path(folder) / "warm.parquet")
+        result = run_sweep(config, params, samples=designs, sampling="lhs", seed=1, out=Path(folder) / "s.parquet")
+    frame = result.to_pandas().iloc[:40]
+    columns = {f"vehicle.{name}": frame[f"vehicle.{name}"].to_numpy() for name in PARAMETERS}
+    alone, _ = best_of(lambda: evaluate_rows(critical_speed_vehicle, config.to_dict(), columns,
+                                             outputs=VEHICLE_OUTPUTS), 1)
+    return result.stats.designs_per_second, len(frame) / alone, result.stats.batches
 
 
 def _best_cpu(function, repeat: int) -> float:

@@ -257,6 +257,41 @@ def hopf_newton_designs(mass, matrices, maxwell, normal, q, point, iterations, t
 
 
 @nb.njit(cache=True)
+def null_vectors_designs(mass, matrices, maxwell, border, point, q):
+    """Each design's displacement eigenvector at its Hopf point: q with D(omega, V) q = 0.
+
+    ``point`` (B, 2): V [m/s] and omega [rad/s] of each design; ``border`` (2, n) complex:
+    b and c of the bordered system [[D, b], [c^H, 0]] (x, mu) = (0, 1), whose x spans the
+    null space of D (and mu = 0) where it is nonsingular (b outside the range of D,
+    c^H q != 0).  ``q`` (B, n) complex gets x.  Returns a (B,) bool array: False where a
+    pivot vanished.
+    """
+    batch, n = mass.shape
+    ok = np.zeros(batch, dtype=np.bool_)
+    work = np.empty((n + 1, n + 1), dtype=np.complex128)
+    rhs = np.empty((n + 1, 2), dtype=np.complex128)
+    for b in range(batch):
+        speed, omega = point[b, 0], point[b, 1]
+        for i in range(n):
+            for j in range(n):  # i omega C(V) + K, C and K real
+                damping = matrices[b, 0, i, j] / speed + matrices[b, 1, i, j] + speed * matrices[b, 2, i, j]
+                work[i, j] = complex(matrices[b, 3, i, j], omega * damping)
+            work[i, i] -= omega * omega * mass[b, i]
+            work[i, n] = border[0, i]
+            work[n, i] = np.conj(border[1, i])
+            rhs[i, 0] = 0.0
+            rhs[i, 1] = 0.0
+        work[n, n] = 0.0
+        rhs[n, 0] = 1.0
+        rhs[n, 1] = 0.0
+        _subtract_maxwell(work, maxwell[b], 1j * omega, n)
+        ok[b] = _solve_bordered(work, rhs, n + 1)
+        for i in range(n):
+            q[b, i] = rhs[i, 0]
+    return ok
+
+
+@nb.njit(cache=True)
 def _design_eigen_newton(mass, matrices, maxwell, normal, q, point, residual, iterations):
     """Newton on one eigenpair (lambda, q) of D(lambda, V) q = 0 at a fixed speed (see
     :func:`eigen_newton_designs`); ``q`` and ``point[0]`` are overwritten, ``residual`` gets D q."""

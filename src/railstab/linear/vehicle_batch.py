@@ -252,6 +252,29 @@ def hopf_newton_shapes(d: Designs, speed0, omega0, q0: np.ndarray, iterations: i
     return (speed, omega, q, ok, x1) if tangent else (speed, omega, q, ok)
 
 
+def crossing_shapes(d: Designs, speeds: np.ndarray, omegas: np.ndarray) -> np.ndarray:
+    """The displacements q (B, n) of each design's eigenvector at its Hopf point (V, omega), largest entry 1.
+
+    q spans the null space of D(omega, V) (the module docstring of
+    :mod:`railstab.linear.hopf_kernel`), found as x of the bordered system
+    [[D, b], [c^H, 0]] (x, mu) = (0, 1), nonsingular where b is outside the range of D and c
+    not orthogonal to q (fixed pseudo-random b and c: with probability one;
+    :func:`railstab.linear.hopf_kernel.null_vectors_designs`).  ``speeds`` [m/s] and
+    ``omegas`` [rad/s] (B,) finite; a row of NaN where the bordered matrix was singular.
+    """
+    from railstab.linear.hopf_kernel import null_vectors_designs
+
+    batch, n = d.mass.shape
+    rng = np.random.default_rng(20261218)
+    border = rng.standard_normal((2, n)) + 1j * rng.standard_normal((2, n))
+    point = np.column_stack([np.asarray(speeds, dtype=float), np.asarray(omegas, dtype=float)])
+    q = np.empty((batch, n), dtype=complex)
+    ok = null_vectors_designs(d.mass, d.matrices, d.maxwell, border, point, q)
+    q[~ok] = np.nan
+    largest = q[np.arange(batch), np.argmax(np.abs(np.nan_to_num(q)), axis=1)]
+    return q / largest[:, None]
+
+
 def eigen_newton(d: Designs, speeds: np.ndarray, lam0: np.ndarray, q0: np.ndarray, iterations,
                  away: np.ndarray | None = None) -> tuple:
     """Newton on one eigenpair of every design at its speed, from (lambda0, q0) (B,), (B, n).

@@ -172,6 +172,117 @@ def critical_speed_vehicle(config_dict: dict, design: dict) -> dict:
             "unstable_mode": mode.label if mode else ""}
 
 
+#: The outputs of the vehicle's linear critical speed, per design or batched.
+VEHICLE_OUTPUTS = ("critical_speed_m_s", "hunting_frequency_hz", "unstable_mode", "status")
+#: Designs per call of the batched vehicle critical speed (its arrays take ~10 kB per design).
+VEHICLE_CHUNK = 2000
+
+
+def critical_speed_vehicle_batch(config_dict: dict, columns: dict) -> dict:
+    """:func:`critical_speed_vehicle` of a batch of designs at once, where the varied fields allow it.
+
+    Where every varied field is a vehicle field that enters the equations linearly
+    (suspension stiffness and damping, masses, inertias, one wheel-rail field: what
+    :class:`railstab.linear.vehicle_batch.VehicleBatch` accepts), the designs are solved
+    together by :func:`railstab.linear.vehicle_batch.critical_speed_batch_vehicle` (exact:
+    the same first destabilising crossing as the design alone), and each unstable mode is
+    named from its eigenvector at the crossing (:func:`railstab.linear.vehicle_batch.crossing_shapes`,
+    :func:`railstab.linear.vehicle_modes.mode_label`).  Every other case goes design by
+    design through :func:`critical_speed_vehicle`: other fields, a wheel-rail field of a config
+    whose ``[profiles]`` replace it, a design the field checks refuse or one with no
+    critical speed in ``[analysis]`` (so its status says why, word for word).
+    """
+    from railstab.linear.stability import Mode
+    from railstab.linear.vehicle_batch import critical_speed_batch_vehicle, crossing_shapes
+    from railstab.linear.vehicle_modes import mode_label
+
+    names = list(columns)
+    size = len(columns[names[0]]) if names else 1
+    config = design_config(config_dict, {})
+    batch = _vehicle_batch(config, names)
+    if batch is None:
+        return evaluate_rows(critical_speed_vehicle, config_dict, columns, outputs=VEHICLE_OUTPUTS)
+    model = batch.model
+    names_of_shape = tuple(model.names)
+    values = np.column_stack([np.asarray(columns[name], dtype=float) for name in names])
+    speeds = np.full(size, np.nan)
+    frequencies = np.full(size, np.nan)
+    labels = np.full(size, "", dtype=object)
+    good = _valid_vehicle_designs(config_dict, names, values)
+    for start in range(0, size, VEHICLE_CHUNK):
+        index = start + np.flatnonzero(good[start:start + VEHICLE_CHUNK])
+        if index.size:
+            speeds[index], frequencies[index], _ = critical_speed_batch_vehicle(
+                batch, values[index], speed_min=config.analysis.speed_min, speed_max=config.analysis.speed_max)
+    found = np.flatnonzero(np.isfinite(speeds))
+    for start in range(0, found.size, VEHICLE_CHUNK):
+        index = found[start:start + VEHICLE_CHUNK]
+        omegas = 2 * np.pi * frequencies[index]
+        shapes = crossing_shapes(batch.designs(values[index]), speeds[index], omegas)
+        for i, omega, shape in zip(index, omegas.tolist(), shapes.tolist()):  # Python numbers: 20 % faster
+            labels[i] = mode_label(Mode(1j * omega, omega / (2 * np.pi), 0.0, shape, names_of_shape), model)
+    out = {"critical_speed_m_s": speeds, "hunting_frequency_hz": frequencies, "unstable_mode": labels,
+           "status": np.full(size, STATUS_OK, dtype=object)}
+    rest = np.flatnonzero(~np.isfinite(speeds))
+    if rest.size:  # refused, or no critical speed: the design alone says why
+        alone = evaluate_rows(critical_speed_vehicle, config_dict, {n: np.asarray(columns[n])[rest] for n in names},
+                              outputs=VEHICLE_OUTPUTS)
+        for key in VEHICLE_OUTPUTS:
+            if out[key].dtype == object:  # a text column ("" where no design of ``rest`` gave one)
+                out[key][rest] = ["" if isinstance(v, float) else v for v in alone[key]]
+            else:
+                out[key][rest] = alone[key]
+    return out
+
+
+def _vehicle_batch(config, names: list):
+    """The :class:`~railstab.linear.vehicle_batch.VehicleBatch` of a vehicle config's varied ``names``,
+    or None where they cannot be batched (see :func:`critical_speed_vehicle_batch`)."""
+    from railstab.linear.vehicle import system_of
+    from railstab.linear.vehicle_batch import VehicleBatch
+
+    if config.vehicle is None:
+        raise RailstabInputError("--analysis", "critical-speed-vehicle", "a config with a [vehicle] table")
+    fields = [name.removeprefix("vehicle.") for name in names]
+    if not names or not all(name.startswith("vehicle.") for name in names) or (
+            "profiles" in config.extra and any(f.startswith("wheel_rail.") for f in fields)):
+        return None
+    try:
+        return VehicleBatch(system_of(config), fields)
+    except RailstabInputError:  # a field that does not enter the equations linearly
+        return None
+
+
+def for_designs(evaluator: Evaluator, config, names: list) -> Evaluator:
+    """The evaluator a sweep of ``names`` on ``config`` runs for ``evaluator``: the vehicle's linear
+    critical speed batched where its fields allow (:func:`critical_speed_vehicle_batch`), else as it is."""
+    if evaluator.name == "critical-speed-vehicle" and not evaluator.vectorised and config.vehicle is not None \
+            and _vehicle_batch(config, names) is not None:
+        return VEHICLE_BATCHED
+    return evaluator
+
+
+def _valid_vehicle_designs(config_dict: dict, names: list, values: np.ndarray) -> np.ndarray:
+    """Which designs (rows of ``values``) pass the config's field checks.
+
+    Each field's checks allow an interval of values (a range, a plausibility limit), so
+    when the two designs of every field's smallest and of every field's largest value pass,
+    all of them do; otherwise each design is checked (2 ms each).
+    """
+    def passes(row) -> bool:
+        try:
+            design_config(config_dict, dict(zip(names, map(float, row))))
+        except RailstabInputError:
+            return False
+        return True
+
+    if not np.all(np.isfinite(values)):
+        return np.array([np.all(np.isfinite(row)) and passes(row) for row in values], dtype=bool)
+    if passes(values.min(axis=0)) and passes(values.max(axis=0)):
+        return np.ones(len(values), dtype=bool)
+    return np.array([passes(row) for row in values], dtype=bool)
+
+
 def _brent_seconds(config_dict: dict) -> float:
     points = config_dict.get("analysis", {}).get("scan_points", 300)
     return 5e-5 * max(float(points), 50.0)
@@ -242,8 +353,14 @@ register_evaluator(per_design(
 
 register_evaluator(per_design(
     critical_speed_vehicle, "critical-speed-vehicle", 0.05,
-    "a vehicle's linear critical speed (scan + Newton on the crossing eigenvalue) and its unstable mode",
-    outputs=("critical_speed_m_s", "hunting_frequency_hz", "unstable_mode")))
+    "a vehicle's linear critical speed (scan + Newton on the crossing eigenvalue) and its unstable mode; "
+    "batched (exact) where the fields varied enter the equations linearly",
+    outputs=VEHICLE_OUTPUTS))
+#: The same analysis when its designs can be batched (:func:`for_designs`).
+VEHICLE_BATCHED = Evaluator(
+    name="critical-speed-vehicle", batch=critical_speed_vehicle_batch, seconds_per_design=_constant(2e-4),
+    vectorised=True, check=design_config, outputs=VEHICLE_OUTPUTS,
+    description="a vehicle's linear critical speed and its unstable mode, batched Hopf Newton (exact)")
 
 
 def available_analyses() -> list[str]:

@@ -38,7 +38,14 @@ from pathlib import Path
 import numpy as np
 
 from railstab.analysis.sweep.designs import DesignSpace, GridAxis, design_space
-from railstab.analysis.sweep.evaluators import VEHICLE_ANALYSES, Evaluator, get_evaluator, run_batch, warm_up
+from railstab.analysis.sweep.evaluators import (
+    VEHICLE_ANALYSES,
+    Evaluator,
+    for_designs,
+    get_evaluator,
+    run_batch,
+    warm_up,
+)
 from railstab.analysis.sweep.store import (
     FORMATS,
     MANIFEST,
@@ -104,10 +111,10 @@ class SweepPlan:
 
 def default_batch_size(evaluator: Evaluator, config_dict: dict, size: int) -> int:
     """Designs per batch: ~TARGET_BATCH_SECONDS of work, at least MIN_BATCHES batches."""
-    if evaluator.vectorised:
-        return max(1, min(VECTORISED_BATCH, size))
     per_design = max(float(evaluator.seconds_per_design(config_dict)), 1e-9)
     by_cost = max(1, round(TARGET_BATCH_SECONDS / per_design))
+    if evaluator.vectorised:  # one process: batches only for the part files and the progress
+        return max(1, min(VECTORISED_BATCH, by_cost, size))
     return max(1, min(by_cost, math.ceil(size / MIN_BATCHES)))
 
 
@@ -120,7 +127,7 @@ def plan_sweep(config=None, params=(), designs_csv=None, samples=None, sampling=
         # Carter's closed form, the wheelset's simulation and its continuation are a wheelset's;
         # on a vehicle the same questions have their own analyses
         analysis = VEHICLE_ANALYSES[analysis]
-    evaluator = get_evaluator(analysis)
+    evaluator = for_designs(get_evaluator(analysis), config, designs.names)
     if evaluator.wheelset_only:
         others = [n for n in designs.names if "." in n]
         if others:
