@@ -265,22 +265,47 @@ def for_designs(evaluator: Evaluator, config, names: list) -> Evaluator:
 def _valid_vehicle_designs(config_dict: dict, names: list, values: np.ndarray) -> np.ndarray:
     """Which designs (rows of ``values``) pass the config's field checks.
 
-    Each field's checks allow an interval of values (a range, a plausibility limit), so
-    when the two designs of every field's smallest and of every field's largest value pass,
-    all of them do; otherwise each design is checked (2 ms each).
+    Each field's checks allow an interval of values that holds the config's own (a range, a
+    plausibility limit), so when the designs of every field's smallest and of every field's
+    largest value pass, all of them do; otherwise each field's interval is found among its
+    values by bisection on either side of the config's value (a few checks of 2 ms each,
+    not one per design).
     """
-    def passes(row) -> bool:
+    def passes(design: dict) -> bool:
         try:
-            design_config(config_dict, dict(zip(names, map(float, row))))
+            design_config(config_dict, design)
         except RailstabInputError:
             return False
         return True
 
-    if not np.all(np.isfinite(values)):
-        return np.array([np.all(np.isfinite(row)) and passes(row) for row in values], dtype=bool)
-    if passes(values.min(axis=0)) and passes(values.max(axis=0)):
-        return np.ones(len(values), dtype=bool)
-    return np.array([passes(row) for row in values], dtype=bool)
+    finite = np.all(np.isfinite(values), axis=1)
+    if finite.all() and passes(dict(zip(names, values.min(axis=0).tolist()))) \
+            and passes(dict(zip(names, values.max(axis=0).tolist()))):
+        return finite
+    config = design_config(config_dict, {})
+    good = finite.copy()
+    for j, name in enumerate(names):
+        own = float(config.vehicle.field_value(name.removeprefix("vehicle.")))
+        column = values[finite, j]
+        below, above = np.sort(column[column < own])[::-1], np.sort(column[column > own])
+        low = _last_passing(below, lambda v: passes({name: v}))
+        high = _last_passing(above, lambda v: passes({name: v}))
+        low_value = below[low] if low >= 0 else own
+        high_value = above[high] if high >= 0 else own
+        good &= (values[:, j] >= low_value) & (values[:, j] <= high_value)
+    return good
+
+
+def _last_passing(ordered: np.ndarray, passes: Callable) -> int:
+    """The index of the last value of ``ordered`` that passes, where those that pass come first (-1: none)."""
+    low, high = -1, len(ordered)  # ordered[:low + 1] pass, ordered[high:] fail
+    while high - low > 1:
+        middle = (low + high) // 2
+        if passes(float(ordered[middle])):
+            low = middle
+        else:
+            high = middle
+    return low
 
 
 def _brent_seconds(config_dict: dict) -> float:
