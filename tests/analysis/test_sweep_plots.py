@@ -1,6 +1,7 @@
 """Sensitivity measures (against closed forms) and the sweep figures."""
 
 import math
+import os
 
 import numpy as np
 import pandas as pd
@@ -68,3 +69,24 @@ def test_stability_map_shows_the_lowest_value_over_other_parameters():
     np.testing.assert_array_equal(z, [[1.0, 7.0], [6.0, 8.0]])  # z[b, a]; NaN skipped by min
     fig = stability_map_figure(frame, "a", "b", "v")
     assert "lowest of 2" in fig.axes[0].get_title()
+
+
+def test_the_mode_map_names_the_mode_of_each_points_worst_design(tmp_path):
+    """At each grid point the mode of the design the stability map shows (the lowest value over the
+    other parameter), "" where no design has one; written beside the stability map only where the
+    modes differ."""
+    from railstab.report.sweep_plots import mode_grid
+
+    frame = pd.DataFrame({"a": [1.0, 1, 2, 2] * 2, "b": [1.0, 2, 1, 2] * 2, "c": [0.0] * 4 + [1.0] * 4,
+                          "critical_speed_m_s": [5.0, 6, 7, math.nan, 1, 9, 8, math.nan],
+                          "unstable_mode": ["bogie hunting", "car-body hunting", "bogie hunting", "",
+                                            "wheelset hunting", "bogie hunting", "car-body hunting", ""]})
+    xs, ys, names = mode_grid(frame, "a", "b", "critical_speed_m_s")
+    assert list(xs) == [1.0, 2.0] and list(ys) == [1.0, 2.0]
+    assert names.tolist() == [["wheelset hunting", "bogie hunting"], ["car-body hunting", ""]]  # [b, a]
+    files = write_sweep_plots(frame, ["a", "b"], [], tmp_path)
+    names_written = [os.path.basename(f) for f in files]
+    assert "mode_map_a_b.png" in names_written and "stability_map_a_b.png" in names_written
+    one_mode = frame.assign(unstable_mode="bogie hunting")
+    assert [os.path.basename(f) for f in write_sweep_plots(one_mode, ["a", "b"], [], tmp_path / "one")] == [
+        "stability_map_a_b.png"]

@@ -3,6 +3,8 @@
 - :func:`stability_map_figure`: filled contours of an output (the critical
   speed) over two grid parameters; where other parameters vary too, the map
   shows the lowest value over them (the worst case);
+- :func:`mode_map_figure`: over the same grid, the name of the mode that goes unstable
+  (a vehicle sweep's ``unstable_mode``) at the worst-case design of each point;
 - :func:`curve_figure`: an output against one grid parameter;
 - :func:`histogram_figure`: the distribution of an output over random designs,
   with its 5/50/95 % percentiles;
@@ -72,6 +74,47 @@ def stability_map_figure(frame, x: str, y: str, value: str = "critical_speed_m_s
     if others > 1:
         title += f" (lowest of {others} designs per point)"
     ax.set_title(title + ("; grey: none" if not finite.all() else ""), fontsize=10)
+    return fig
+
+
+#: The column of a vehicle sweep naming the mode that goes unstable.
+MODE_COLUMN = "unstable_mode"
+
+
+def mode_grid(frame, x: str, y: str, value: str, mode: str = MODE_COLUMN):
+    """(x values, y values, names[y, x]): at each grid point the ``mode`` of the design with the
+    lowest ``value`` (the one the stability map shows), "" where no design has a value."""
+    finite = frame[np.isfinite(np.asarray(frame[value], dtype=float))]
+    worst = finite.loc[finite.groupby([y, x])[value].idxmin()]
+    table = worst.set_index([y, x])[mode].unstack(x)
+    xs, ys = np.unique(np.asarray(frame[x], float)), np.unique(np.asarray(frame[y], float))
+    table = table.reindex(index=ys, columns=xs)
+    return xs, ys, table.fillna("").to_numpy(object)
+
+
+def mode_map_figure(frame, x: str, y: str, value: str = "critical_speed_m_s", mode: str = MODE_COLUMN):
+    """The name of the unstable mode over the grid parameters ``x`` and ``y`` (one colour per name;
+    grey: no design of the point has a ``value``)."""
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    xs, ys, names = mode_grid(frame, x, y, value, mode)
+    kinds = sorted({n for n in names.ravel() if n})
+    index = np.full(names.shape, np.nan)
+    for k, kind in enumerate(kinds):
+        index[names == kind] = k
+    colours = [f"C{k % 10}" for k in range(len(kinds))]
+    fig, ax = new_figure(7.6, 4.8)
+    ax.set_facecolor("0.85")
+    if kinds:
+        ax.pcolormesh(xs, ys, np.ma.masked_invalid(index), cmap=ListedColormap(colours), vmin=-0.5,
+                      vmax=len(kinds) - 0.5, shading="nearest")
+        ax.legend([Patch(color=c) for c in colours], kinds, fontsize=7, loc="upper left",
+                  bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+    ax.set_xlabel(_label(x))
+    ax.set_ylabel(_label(y))
+    ax.set_title(f"Unstable mode at the lowest {value}" + ("; grey: none" if (names == "").any() else ""),
+                 fontsize=10)
     return fig
 
 
@@ -153,7 +196,8 @@ def write_sweep_plots(frame, grid_axes, random_inputs, out_dir, value: str = "cr
         The sweep's results.
     grid_axes : list of str
         The parameters varied on a grid (>= 2 values): two or more give a
-        stability map over the first two, one gives a curve.
+        stability map over the first two (and, where the designs lose stability on
+        differently named modes, a map of those names), one gives a curve.
     random_inputs : list of str
         The random parameters: a histogram of ``value`` and its sensitivities.
     out_dir : path
@@ -169,6 +213,9 @@ def write_sweep_plots(frame, grid_axes, random_inputs, out_dir, value: str = "cr
     if len(axes) >= 2:
         files += save_figure(stability_map_figure(frame, axes[0], axes[1], value),
                              out_dir / f"stability_map_{axes[0]}_{axes[1]}", formats)
+        if MODE_COLUMN in frame.columns and len({n for n in frame[MODE_COLUMN] if isinstance(n, str) and n}) > 1:
+            files += save_figure(mode_map_figure(frame, axes[0], axes[1], value),
+                                 out_dir / f"mode_map_{axes[0]}_{axes[1]}", formats)
     elif len(axes) == 1:
         files += save_figure(curve_figure(frame, axes[0], value), out_dir / f"{value}_vs_{axes[0]}", formats)
     inputs = list(random_inputs)
