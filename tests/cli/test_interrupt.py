@@ -177,3 +177,38 @@ def assert_ends_as_interrupted(monkeypatch, capsys, command):
     finally:
         signal.signal(signal.SIGINT, previous)
     assert capsys.readouterr().err.strip() == "railstab: interrupted"
+
+
+def test_a_swallowed_ctrl_c_is_not_raised_again_once_the_command_ends_on_it(monkeypatch, capsys):
+    """The library fails on its own error at once after the hook, and the "interrupted" line takes
+    longer to write than the hook's re-raise waits: the KeyboardInterrupt still to come is dropped
+    (it escaped main() with a traceback)."""
+
+    class Callback:
+        def __del__(self):
+            raise self.exc
+
+    def compiling(args):
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(30)
+        except KeyboardInterrupt as exc:
+            callback = Callback()
+            callback.exc = exc
+            del callback
+        raise RuntimeError("no compiled object yet")
+
+    class SlowStderr:
+        def __init__(self, stream):
+            self.stream = stream
+
+        def write(self, text):
+            time.sleep(0.05)
+            return self.stream.write(text)
+
+        def flush(self):
+            self.stream.flush()
+
+    monkeypatch.setattr(sys, "stderr", SlowStderr(sys.stderr))
+    assert_ends_as_interrupted(monkeypatch, capsys, compiling)
+    time.sleep(0.05)  # nothing left to arrive after main() returned

@@ -117,3 +117,47 @@ def test_the_crossing_shape_is_the_eigenvector_of_the_state_matrix_at_the_critic
     mac = abs(np.vdot(shape, mode.shape)) ** 2 / (np.vdot(shape, shape).real * np.vdot(mode.shape, mode.shape).real)
     assert mac == pytest.approx(1.0, abs=1e-10)
     assert np.max(np.abs(shape)) == pytest.approx(1.0)
+
+
+def test_values_the_field_checks_refuse_between_or_across_fields_are_refused_as_alone():
+    """A damping entry may be 0 or at least 100 N s/m (not an interval: 50 is refused, 0 is not),
+    and an element may not have every stiffness and damping entry zero (a check across fields):
+    each design gets what it gets alone."""
+    config = load_config("dtu-bogie")
+    stiffness, damping = "vehicle.secondary lateral.stiffness[1]", "vehicle.secondary lateral.damping[1]"
+    base_k = config.vehicle.field_value(stiffness.removeprefix("vehicle."))
+    base_c = config.vehicle.field_value(damping.removeprefix("vehicle."))
+    columns = {stiffness: np.array([base_k, base_k, 0.0, base_k, 0.0, -1.0]),
+               damping: np.array([0.0, 50.0, 0.0, base_c, base_c, base_c])}
+    batched = critical_speed_vehicle_batch(config.to_dict(), columns)
+    alone = evaluate_rows(critical_speed_vehicle, config.to_dict(), columns, outputs=VEHICLE_OUTPUTS)
+    _assert_same(batched, alone)
+    assert np.isnan(batched["critical_speed_m_s"][[1, 2, 5]]).all()
+    assert np.isfinite(batched["critical_speed_m_s"][[0, 3, 4]]).all()
+    assert "0 or a value >= 100" in batched["status"][1] and "all zero" in batched["status"][2]
+
+
+def test_a_base_design_without_a_critical_speed_is_swept_design_by_design():
+    """The batch starts from the base design's crossing: with none in [analysis] the sweep runs
+    design by design (and the designs that have one get it)."""
+    config = load_config("dtu-bogie").with_vehicle_field("wheel_rail.conicity", 0.01)
+    plan = plan_sweep(config, ["vehicle.wheel_rail.conicity=0.01:0.3:4"])
+    assert not plan.evaluator.vectorised
+    columns = {"vehicle.wheel_rail.conicity": np.linspace(0.01, 0.3, 4)}
+    batched = critical_speed_vehicle_batch(config.to_dict(), columns)
+    alone = evaluate_rows(critical_speed_vehicle, config.to_dict(), columns, outputs=VEHICLE_OUTPUTS)
+    _assert_same(batched, alone)
+    assert np.isnan(batched["critical_speed_m_s"][0]) and np.isfinite(batched["critical_speed_m_s"][1:]).all()
+
+
+@pytest.mark.parametrize("param, said", [
+    ("vehicle.secondary lateral.damping=1e4:2e4:3", "a list of 3 numbers"),
+    ("vehicle.frame.name=1:2:2", "name"),
+])
+def test_a_field_the_batch_cannot_take_is_refused_by_the_design_checks(param, said):
+    """Planning tries the batch first: a field that is no number (a whole vector, a name) falls to
+    the design checks, which refuse it in one line (it was a ValueError from the batch)."""
+    from railstab.errors import RailstabInputError
+
+    with pytest.raises(RailstabInputError, match=said):
+        plan_sweep(load_config("dtu-bogie"), [param])

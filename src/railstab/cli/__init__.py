@@ -74,6 +74,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"railstab: error: {exc}", file=sys.stderr)
             return EXIT_INPUT_ERROR
         except KeyboardInterrupt:
+            interrupted.settle()
             print("railstab: interrupted", file=sys.stderr)
             return EXIT_INTERRUPTED
         except BrokenPipeError:  # `railstab eigen ... | head`: the reader left, not an error
@@ -83,6 +84,7 @@ def main(argv: list[str] | None = None) -> int:
             # Ctrl-C while numba compiles: its compiler swallows the KeyboardInterrupt (raised in
             # a ctypes callback) and fails with an error of its own; the user pressed Ctrl-C
             if interrupted:
+                interrupted.settle()
                 print("railstab: interrupted", file=sys.stderr)
                 return EXIT_INTERRUPTED
             raise
@@ -94,8 +96,9 @@ def _noting_interrupts():
     yielded list; a KeyboardInterrupt a library could not raise (numba's compiler gets it in a
     ctypes callback, where Python can only report it as "Exception ignored ..." and the library
     goes on) is noted instead of printed with its traceback, and raised again at the next
-    chance.  Main thread only (elsewhere the list stays empty)."""
-    noted: list = []
+    chance.  Main thread only (elsewhere the list stays empty).  ``settle()`` on the yielded list
+    says the command is ending: a KeyboardInterrupt still to be raised again is dropped."""
+    noted = _Interrupts()
     if threading.current_thread() is not threading.main_thread() \
             or signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
         yield noted
@@ -103,6 +106,13 @@ def _noting_interrupts():
     unraisable = sys.unraisablehook
     timers: list = []
     closing = False
+
+    def settle():
+        nonlocal closing
+        closing = True
+        for timer in timers:
+            timer.cancel()
+            timer.join()
 
     def note(signum, frame):
         if closing:  # a repeat of one already raised, arriving as the command ends
@@ -126,19 +136,25 @@ def _noting_interrupts():
         else:
             unraisable(report)
 
+    noted.settle = settle
     signal.signal(signal.SIGINT, note)
     sys.unraisablehook = swallowed
     try:
         yield noted
     finally:
-        closing = True
-        for timer in timers:
-            timer.cancel()
-            timer.join()
+        settle()
         # signal.signal() runs a pending handler first: a timer's late signal goes to note(), not
         # to the default handler (a KeyboardInterrupt after the command has ended)
         signal.signal(signal.SIGINT, signal.default_int_handler)
         sys.unraisablehook = unraisable
+
+
+class _Interrupts(list):
+    """The interrupts noted (empty: none), and ``settle()``: the command ends, raise none again."""
+
+    @staticmethod
+    def settle() -> None:
+        return None
 
 
 def _inside(frame, code) -> bool:

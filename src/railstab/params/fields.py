@@ -50,13 +50,15 @@ class FieldSpec:
             value_f = float(value)  # strings from --set; an int of 400 digits overflows
         except (ValueError, OverflowError):
             raise RailstabInputError(label, shown_value(value), self.allowed()) from None
-        if not math.isfinite(value_f):
-            raise RailstabInputError(label, shown_value(value), self.allowed())
-        too_low = value_f <= self.lower if self.lower_open else value_f < self.lower
-        too_high = value_f >= self.upper if self.upper_open else value_f > self.upper
-        if too_low or too_high:
+        if not math.isfinite(value_f) or not self.within(value_f):
             raise RailstabInputError(label, shown_value(value), self.allowed())
         return value_f
+
+    def within(self, value):
+        """True where ``value`` (a float, or elementwise an array) lies in the allowed range (NaN: False)."""
+        above = value > self.lower if self.lower_open else value >= self.lower
+        below = value < self.upper if self.upper_open else value <= self.upper
+        return above & below
 
 
 def shown_value(value: object, width: int = 40) -> object:

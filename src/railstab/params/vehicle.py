@@ -268,11 +268,42 @@ def _vector(value, where: str, spec: FieldSpec, key: str) -> tuple:
         except RailstabInputError:
             raise RailstabInputError(f"{where}[{i}]", shown_value(v), spec.allowed()) from None
         low = PLAUSIBLE_MIN.get(key)
-        if low is not None and 0.0 < numbers[-1] < low:
+        if low is not None and not _plausible(numbers[-1], low):
             raise RailstabInputError(f"{where}[{i}]", v, f"0 or a value >= {low:g} [{spec.unit}] "
                                      "(a smaller one is implausible for a rail vehicle: a unit slip, "
                                      "kN/m typed as N/m?)")
     return tuple(numbers)
+
+
+def _plausible(value, low: float):
+    """True where ``value`` (a float or, elementwise, an array) is 0 or at least ``low``, or negative
+    (which the field's range refuses): a suspension entry between 0 and ``low`` is a unit slip."""
+    return (value <= 0.0) | (value >= low)
+
+
+def field_accepts(vehicle: Vehicle, path: str, values):
+    """Which of ``values`` (an array) the checks of the field ``path`` (as :meth:`Vehicle.replace_field`
+    takes it) accept, each on its own with the rest of ``vehicle`` as it is: the field's range and,
+    for a suspension entry, its plausibility limit.  The checks that join fields (an element all of
+    whose stiffness and damping entries are zero) are not made: a value of 0 needs the whole check."""
+    import numpy as np
+
+    owner, key, position = _split_path(path, "<values>")
+    values = np.asarray(values, dtype=float)
+    finite = np.isfinite(values)
+    if owner == "wheel_rail":
+        return finite & WHEELSET_FIELDS[WheelsetParams.field_name(key, "vehicle.wheel_rail.")].within(values)
+    row = _source_row(vehicle.source, owner)
+    if owner in {b.name for b in vehicle.bodies}:
+        spec = BODY_FIELDS.get(key) or WHEELSET_FIELDS[WheelsetParams.field_name(key, f"vehicle.{owner}.")]
+        return finite & spec.within(values)
+    if position is None or key not in VECTOR_FIELDS:
+        if key not in ELEMENT_SCALARS or (key == "series_stiffness" and row.get(key) == math.inf):
+            raise RailstabInputError(f"vehicle.{path}", "<values>", "a numeric field of the element")
+        return finite & ELEMENT_SCALARS[key].within(values)
+    accepted = finite & VECTOR_FIELDS[key].within(values)
+    low = PLAUSIBLE_MIN.get(key)
+    return accepted & _plausible(values, low) if low is not None else accepted
 
 
 def element_from_dict(data, where: str, bodies: dict, taken: set) -> list:

@@ -84,12 +84,23 @@ MODE_COLUMN = "unstable_mode"
 def mode_grid(frame, x: str, y: str, value: str, mode: str = MODE_COLUMN):
     """(x values, y values, names[y, x]): at each grid point the ``mode`` of the design with the
     lowest ``value`` (the one the stability map shows), "" where no design has a value."""
+    frame = frame.reset_index(drop=True)
     finite = frame[np.isfinite(np.asarray(frame[value], dtype=float))]
     worst = finite.loc[finite.groupby([y, x])[value].idxmin()]
     table = worst.set_index([y, x])[mode].unstack(x)
     xs, ys = np.unique(np.asarray(frame[x], float)), np.unique(np.asarray(frame[y], float))
     table = table.reindex(index=ys, columns=xs)
-    return xs, ys, table.fillna("").to_numpy(object)
+    names = table.to_numpy(object)
+    return xs, ys, np.array([[n if isinstance(n, str) else "" for n in row] for row in names], dtype=object)
+
+
+def _distinct_colours(count: int) -> list:
+    """``count`` distinct colours: matplotlib's ten, or tab20's twenty for more (then repeated)."""
+    from matplotlib import colormaps
+
+    if count <= 10:
+        return [f"C{k}" for k in range(count)]
+    return [colormaps["tab20"](k % 20) for k in range(count)]
 
 
 def mode_map_figure(frame, x: str, y: str, value: str = "critical_speed_m_s", mode: str = MODE_COLUMN):
@@ -103,7 +114,8 @@ def mode_map_figure(frame, x: str, y: str, value: str = "critical_speed_m_s", mo
     index = np.full(names.shape, np.nan)
     for k, kind in enumerate(kinds):
         index[names == kind] = k
-    colours = [f"C{k % 10}" for k in range(len(kinds))]
+    palette = _distinct_colours(len(kinds))
+    colours = [palette[k] for k in range(len(kinds))]
     fig, ax = new_figure(7.6, 4.8)
     ax.set_facecolor("0.85")
     if kinds:

@@ -20,6 +20,7 @@ cannot handle (no critical speed, no contact solution...) gives NaN outputs and 
 
 from __future__ import annotations
 
+import cmath
 import functools
 import importlib
 import inspect
@@ -212,15 +213,21 @@ def critical_speed_vehicle_batch(config_dict: dict, columns: dict) -> dict:
     for start in range(0, size, VEHICLE_CHUNK):
         index = start + np.flatnonzero(good[start:start + VEHICLE_CHUNK])
         if index.size:
-            speeds[index], frequencies[index], _ = critical_speed_batch_vehicle(
-                batch, values[index], speed_min=config.analysis.speed_min, speed_max=config.analysis.speed_max)
+            try:
+                speeds[index], frequencies[index], _ = critical_speed_batch_vehicle(
+                    batch, values[index], speed_min=config.analysis.speed_min, speed_max=config.analysis.speed_max)
+            except RailstabInputError:  # the chunk goes design by design (below)
+                pass
     found = np.flatnonzero(np.isfinite(speeds))
     for start in range(0, found.size, VEHICLE_CHUNK):
         index = found[start:start + VEHICLE_CHUNK]
         omegas = 2 * np.pi * frequencies[index]
         shapes = crossing_shapes(batch.designs(values[index]), speeds[index], omegas)
         for i, omega, shape in zip(index, omegas.tolist(), shapes.tolist()):  # Python numbers: 20 % faster
-            labels[i] = mode_label(Mode(1j * omega, omega / (2 * np.pi), 0.0, shape, names_of_shape), model)
+            if all(map(cmath.isfinite, shape)):
+                labels[i] = mode_label(Mode(1j * omega, omega / (2 * np.pi), 0.0, shape, names_of_shape), model)
+            else:  # no eigenvector from the bordered solve: the design alone names its mode
+                speeds[i] = np.nan
     out = {"critical_speed_m_s": speeds, "hunting_frequency_hz": frequencies, "unstable_mode": labels,
            "status": np.full(size, STATUS_OK, dtype=object)}
     rest = np.flatnonzero(~np.isfinite(speeds))
@@ -238,6 +245,7 @@ def critical_speed_vehicle_batch(config_dict: dict, columns: dict) -> dict:
 def _vehicle_batch(config, names: list):
     """The :class:`~railstab.linear.vehicle_batch.VehicleBatch` of a vehicle config's varied ``names``,
     or None where they cannot be batched (see :func:`critical_speed_vehicle_batch`)."""
+    from railstab.linear.stability import critical_speed
     from railstab.linear.vehicle import system_of
     from railstab.linear.vehicle_batch import VehicleBatch
 
@@ -247,10 +255,17 @@ def _vehicle_batch(config, names: list):
     if not names or not all(name.startswith("vehicle.") for name in names) or (
             "profiles" in config.extra and any(f.startswith("wheel_rail.") for f in fields)):
         return None
+    model = system_of(config)
     try:
-        return VehicleBatch(system_of(config), fields)
-    except RailstabInputError:  # a field that does not enter the equations linearly
+        batch = VehicleBatch(model, fields)
+        # the batch starts from the base design's own crossing
+        critical_speed(model, method="newton", speed_min=config.analysis.speed_min,
+                       speed_max=config.analysis.speed_max, points=40)
+    except (RailstabInputError, ValueError, TypeError):
+        # a field that does not enter the equations linearly (or is no number: the design checks
+        # say so), or a base design without a critical speed in [analysis]
         return None
+    return batch
 
 
 def for_designs(evaluator: Evaluator, config, names: list) -> Evaluator:
@@ -263,49 +278,26 @@ def for_designs(evaluator: Evaluator, config, names: list) -> Evaluator:
 
 
 def _valid_vehicle_designs(config_dict: dict, names: list, values: np.ndarray) -> np.ndarray:
-    """Which designs (rows of ``values``) pass the config's field checks.
+    """Which designs (rows of ``values``) pass the config's field checks, as
+    :func:`~railstab.analysis.sweep.designs.design_config` makes them.
 
-    Each field's checks allow an interval of values that holds the config's own (a range, a
-    plausibility limit), so when the designs of every field's smallest and of every field's
-    largest value pass, all of them do; otherwise each field's interval is found among its
-    values by bisection on either side of the config's value (a few checks of 2 ms each,
-    not one per design).
+    Each value through its field's own checks, in array operations
+    (:func:`railstab.params.vehicle.field_accepts`); a design with a value of 0 as well through
+    the whole check (2 ms), for the one check that joins fields (an element with every
+    stiffness and damping entry zero).
     """
-    def passes(design: dict) -> bool:
-        try:
-            design_config(config_dict, design)
-        except RailstabInputError:
-            return False
-        return True
+    from railstab.params.vehicle import field_accepts
 
-    finite = np.all(np.isfinite(values), axis=1)
-    if finite.all() and passes(dict(zip(names, values.min(axis=0).tolist()))) \
-            and passes(dict(zip(names, values.max(axis=0).tolist()))):
-        return finite
-    config = design_config(config_dict, {})
-    good = finite.copy()
+    vehicle = design_config(config_dict, {}).vehicle
+    good = np.ones(len(values), dtype=bool)
     for j, name in enumerate(names):
-        own = float(config.vehicle.field_value(name.removeprefix("vehicle.")))
-        column = values[finite, j]
-        below, above = np.sort(column[column < own])[::-1], np.sort(column[column > own])
-        low = _last_passing(below, lambda v: passes({name: v}))
-        high = _last_passing(above, lambda v: passes({name: v}))
-        low_value = below[low] if low >= 0 else own
-        high_value = above[high] if high >= 0 else own
-        good &= (values[:, j] >= low_value) & (values[:, j] <= high_value)
+        good &= field_accepts(vehicle, name.removeprefix("vehicle."), values[:, j])
+    for i in np.flatnonzero(good & np.any(values == 0.0, axis=1)):
+        try:
+            design_config(config_dict, dict(zip(names, values[i].tolist())))
+        except RailstabInputError:
+            good[i] = False
     return good
-
-
-def _last_passing(ordered: np.ndarray, passes: Callable) -> int:
-    """The index of the last value of ``ordered`` that passes, where those that pass come first (-1: none)."""
-    low, high = -1, len(ordered)  # ordered[:low + 1] pass, ordered[high:] fail
-    while high - low > 1:
-        middle = (low + high) // 2
-        if passes(float(ordered[middle])):
-            low = middle
-        else:
-            high = middle
-    return low
 
 
 def _brent_seconds(config_dict: dict) -> float:
