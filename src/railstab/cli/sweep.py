@@ -41,8 +41,10 @@ def register(subparsers) -> None:
     sweep.add_argument("--analysis", default="critical-speed", metavar="NAME",
                        help=f"what to compute per design: {', '.join(available_analyses())}, or "
                        "package.module:function (default critical-speed, vectorised). On a config with a "
-                       "[vehicle] table critical-speed runs critical-speed-vehicle, nonlinear and bifurcation "
-                       "run nonlinear-vehicle (a ramp-down of the multibody model per design)")
+                       "[vehicle] table critical-speed runs critical-speed-vehicle (batched, exact, where every "
+                       "field varied enters the equations linearly: stiffness, damping, mass, inertia, one "
+                       "wheel-rail field), nonlinear and bifurcation run nonlinear-vehicle (a ramp-down of the "
+                       "multibody model per design)")
     sweep.add_argument("--out", default="railstab-sweep.parquet",
                        help="output folder of part files (default ./railstab-sweep.parquet)")
     sweep.add_argument("--format", choices=("parquet", "csv"), default="parquet", help="part file format")
