@@ -147,23 +147,30 @@ def test_ctrl_c_handed_to_the_unraisable_hook_by_python_itself_prints_one_line(m
     sys.unraisablehook" with a traceback; the command still ends at the next chance, also where
     the library goes on."""
 
-    class Callback:
-        def __del__(self):
-            raise self.exc
-
     def compiling(args):
-        try:
-            os.kill(os.getpid(), signal.SIGINT)
-            time.sleep(30)
-        except KeyboardInterrupt as exc:
-            callback = Callback()
-            callback.exc = exc
-            del callback  # the interpreter hands the exception to sys.unraisablehook
+        ctrl_c_swallowed_by_the_interpreter()
         for _ in range(5000):  # the compiler goes on, and would finish: the interrupt must end it
             time.sleep(0.001)
         return 0
 
     assert_ends_as_interrupted(monkeypatch, capsys, compiling)
+
+
+class _Callback:
+    def __del__(self):
+        raise self.exc
+
+
+def ctrl_c_swallowed_by_the_interpreter() -> None:
+    """A Ctrl-C whose KeyboardInterrupt the interpreter hands to sys.unraisablehook (raised in a
+    ``__del__``, as numba's compiler gets it in a ctypes callback)."""
+    try:
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(30)
+    except KeyboardInterrupt as exc:
+        callback = _Callback()
+        callback.exc = exc
+        del callback
 
 
 def assert_ends_as_interrupted(monkeypatch, capsys, command):
@@ -184,18 +191,8 @@ def test_a_swallowed_ctrl_c_is_not_raised_again_once_the_command_ends_on_it(monk
     longer to write than the hook's re-raise waits: the KeyboardInterrupt still to come is dropped
     (it escaped main() with a traceback)."""
 
-    class Callback:
-        def __del__(self):
-            raise self.exc
-
     def compiling(args):
-        try:
-            os.kill(os.getpid(), signal.SIGINT)
-            time.sleep(30)
-        except KeyboardInterrupt as exc:
-            callback = Callback()
-            callback.exc = exc
-            del callback
+        ctrl_c_swallowed_by_the_interpreter()
         raise RuntimeError("no compiled object yet")
 
     class SlowStderr:
