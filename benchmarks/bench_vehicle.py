@@ -24,7 +24,8 @@ zones) hunting at 60 m/s.  Figures, each with its baseline measured in the same 
   two-point contact, see tests/vehicle/test_multibody_master.py); the same run with the
   link's savings switched off (:func:`railstab.dynamics.master_links.set_savings`: the
   broad phase's finer angles, the contact log at recorded evaluations only, the stages'
-  Newton starts and the kept warm point), timed alternately with it (``--master-rounds``),
+  Newton starts, the kept warm point and the searches' reach), timed alternately with it
+  (``--master-rounds``),
   as wall and process-CPU ratios, and the largest state difference of the two runs (the
   savings change no force beyond the solver's tolerance; the hunting run's sensitivity
   turns that into ~1e-5 m over 1 s); the same with the step-boundary branch rule besides
@@ -82,7 +83,8 @@ def _hunting_run(law: str, duration: float, repeat: int, **settings):
 
 #: The link's savings switched off (:func:`railstab.dynamics.master_links.set_savings`): the link as it
 #: was before them, bit for bit.
-SAVINGS_OFF = dict(finer_angles=False, output_log=False, step_branches=False, stage_starts=False, same_point=False)
+SAVINGS_OFF = dict(finer_angles=False, output_log=False, step_branches=False, stage_starts=False, same_point=False,
+                   search_reach=False)
 
 
 def _master_savings(duration: float, rounds: int) -> dict:

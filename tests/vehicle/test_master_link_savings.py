@@ -5,7 +5,8 @@ normals' test on finer angle tables (a profile piece beside a contact-point jump
 clear instead of searched from its geometric guess at every evaluation), the contact
 log written only at the evaluations a run records, the Runge-Kutta stages' Newton starts
 extrapolated from the committed coordinates, a piece's search that ends on its warm
-point keeping the warm solve, and the pieces' branches held within a step.  Reference:
+point keeping the warm solve, that search ending where it reaches the warm point, and
+the pieces' branches held within a step.  Reference:
 the same vehicle, state and contact state with them switched off (the link as it was),
 in the same process; for the branches, which change the motion, the time step's own
 error (the same run at half the step).
@@ -17,6 +18,7 @@ import numpy as np
 import pytest
 
 from railstab.contact.kernels import layout as L
+from railstab.contact.kernels.laws import contact_step
 from railstab.dynamics import kernel as K
 from railstab.dynamics.master_links import reset, set_savings
 from railstab.dynamics.multibody import (
@@ -33,7 +35,7 @@ SPEED = 60.0
 DURATION = 0.5
 #: The savings that came with the stage rules, off: the link as the finer angles' and the
 #: log's tests compare it.
-STAGE_RULES_OFF = dict(step_branches=False, stage_starts=False, same_point=False)
+STAGE_RULES_OFF = dict(step_branches=False, stage_starts=False, same_point=False, search_reach=False)
 #: The local solver's step tolerance [m] (railstab.dynamics.contact_model.SOLVER_TOLERANCE).
 TOLERANCE = 1e-12
 
@@ -190,7 +192,8 @@ def test_exact_stage_savings_stay_within_the_solver_tolerance(car):
     duration = 0.1
     kept = dict(finer_angles=True, output_log=True, step_branches=False)
     new = simulate_with(system, state, step, duration, **kept)
-    old = simulate_with(system, state, step, duration, **kept, stage_starts=False, same_point=False)
+    old = simulate_with(system, state, step, duration, **kept, stage_starts=False, same_point=False,
+                        search_reach=False)
     master = system.model.master
     force = master.table.shape[0] * float(master.laws[:, L.L_EPS_N].max()) * TOLERANCE
     mass = min(float(system.model.bodies.mass[i]) for i in master.body)
@@ -210,13 +213,80 @@ def test_switch_restores_the_run_bit_for_bit(car):
     """All savings off and on again: the run with them on is repeated to the bit (no state
     of the switch is left behind), and the one with them off differs (the switch acts)."""
     system, state, step = car
-    off = {name: False for name in ("finer_angles", "output_log", "step_branches", "stage_starts", "same_point")}
+    off = {name: False for name in ("finer_angles", "output_log", "step_branches", "stage_starts", "same_point",
+                                    "search_reach")}
     first = simulate_with(system, state, step, 0.05, step_branches=True)
     plain = simulate_with(system, state, step, 0.05, **off)
     again = simulate_with(system, state, step, 0.05, step_branches=True)
     np.testing.assert_array_equal(first.states, again.states)
     np.testing.assert_array_equal(first.contacts, again.contacts)
     assert np.max(np.abs(first.states - plain.states)) > 0.0
+
+
+def _searches(master, work, bodies, reach):
+    """Every search a loaded piece on an untouched stretch makes at the link's last evaluation,
+    repeated from its geometric guess: (status, Newton iterations, distance [m] of its wheel
+    point from the warm solve's) each, with the search's reach (``reach`` [m]) or without (0)."""
+    from railstab.contact.kernels.bodies import Body
+    from railstab.dynamics.master_link_kernels import _pose_into
+
+    count = master.table.shape[0]
+    options = master.options.copy()
+    options[L.O_MAX_ITER], options[L.O_NGRID] = K.PROBE_MAX_ITER, K.PROBE_GRID
+    state, omega, zero = np.zeros(K.STATE_SIZE), np.zeros(3), np.zeros(3)
+    found = []
+    for w, body in enumerate(master.body):
+        _pose_into(work, body, SPEED, bodies.spin[body] * SPEED, state, omega)
+        pos, vel, q = state[K.ST_POS:K.ST_POS + 3], state[K.ST_VEL:K.ST_VEL + 3], state[K.ST_Q:K.ST_Q + 9].reshape(3, 3)
+        for k in range(count):
+            row, pair = w * count + k, master.table[k]
+            if master.status[row] != L.PENETRATED or pair[K.P_PIECE] == 0.0:
+                continue
+            if not K.piece_weight(master.coords[row, 0], pair, master.wheels[k]) < 1.0:
+                continue
+            x, out = np.zeros(4), np.zeros(L.OUT_SIZE)
+            K.first_guess(pair, pos, q, x)
+            options[L.O_REACH] = reach
+            options[L.O_REACH_POINT:L.O_REACH_POINT + 6] = master.out[row, L.G_PA:L.G_PA + 6]
+            status = contact_step(Body(master.wheels[k], pos, q, vel, omega),
+                                  Body(master.rails[int(pair[K.P_RAIL])], master.origin, master.rotation, zero, zero),
+                                  x, options, master.laws[w], np.zeros(L.HISTORY_SIZE), np.zeros(L.HISTORY_SIZE), out)
+            gap = out[L.G_PA:L.G_PA + 3] - master.out[row, L.G_PA:L.G_PA + 3]
+            found.append((status, out[L.G_ITER], float(np.sqrt(gap @ gap))))
+    return found
+
+
+def test_search_reach_ends_where_the_search_would(car):
+    """Over the first 0.2 s of the hunting run, every search of a loaded piece on an untouched
+    stretch (at each step's last stage) is made twice, from the same geometric guess: to its
+    end, and with the reach (ending where a Newton iterate lies within SEARCH_REACH of the warm
+    solve's points with a Newton step shorter than that).  Each search that reached the warm
+    point ends there when run to its end (its wheel point within SAME_POINT of the warm one's,
+    which keeps the warm solve), and did no more iterations (fewer in all); those that did not reach it
+    end as before.  The link's outcome is the same either way, so the run is repeated to the
+    bit with the reach switched off."""
+    system, state, step = car
+    pairs = []
+
+    def both(master):
+        full = _searches(master, system.model.work, system.model.bodies, 0.0)
+        reached = _searches(master, system.model.work, system.model.bodies, K.SEARCH_REACH)
+        pairs.extend(zip(full, reached))
+
+    _steps(system, state, step, round(0.2 / step), {}, both)
+    hits = [(f, r) for f, r in pairs if r[0] == L.REACHED]
+    assert len(hits) > 0.5 * len(pairs) > 100
+    for full, reached in hits:
+        assert full[0] == L.PENETRATED and full[2] <= K.SAME_POINT
+        assert reached[1] <= full[1]
+    assert sum(r[1] for _, r in hits) < sum(f[1] for f, _ in hits)
+    for full, reached in pairs:
+        if reached[0] != L.REACHED:
+            np.testing.assert_array_equal(reached, full)  # a failed search's distance is NaN in both
+    with_reach = simulate_with(system, state, step, 0.2)
+    without = simulate_with(system, state, step, 0.2, search_reach=False)
+    np.testing.assert_array_equal(with_reach.states, without.states)
+    np.testing.assert_array_equal(with_reach.contacts, without.contacts)
 
 
 #: Span [s] of the branch rule's test: the hunting's first 0.1 s, before the motion's

@@ -146,6 +146,9 @@ MODEL = Layout("model", (
     Field("keep_same_point", 1, "-", "1: a piece's search that ends on its warm solve's point (within "
                                      "SAME_POINT) keeps the warm solve and its history (_own_contact), "
                                      "0: the search's solution may replace it"),
+    Field("reach_warm_point", 1, "-", "1 (with keep_same_point): a piece's search ends once its Newton iterate "
+                                      "has reached the warm solve's point (within SEARCH_REACH, _own_contact), "
+                                      "0: it runs to its end"),
 ))
 
 #: One row of the pair table per wheel-rail link (wheel part = body A, rail = body B, fixed).
@@ -195,7 +198,7 @@ M_Y_CLIMB, M_Y_FALL, M_RISE, M_Z_REF = MODEL["y_climb"], MODEL["y_fall"], MODEL[
 M_TANGENTIAL, M_CREEP_LAW, M_MU = MODEL["tangential"], MODEL["creep_law"], MODEL["friction"]
 M_CREEP_N, M_CREEP_A, M_CREEP_F = MODEL["creep_load"], MODEL["semi_axes"], MODEL["creep_coefficients"]
 M_CREEP_FOLLOWS, M_CREEP_OPT = MODEL["follows_load"], MODEL["creep_options"]
-M_HOLD_BRANCH, M_KEEP_SAME = MODEL["hold_branch"], MODEL["keep_same_point"]
+M_HOLD_BRANCH, M_KEEP_SAME, M_REACH = MODEL["hold_branch"], MODEL["keep_same_point"], MODEL["reach_warm_point"]
 M_OWN_PATCH, M_ESTAR, M_SHEAR, M_NU = (MODEL["own_patch"], MODEL["reduced_modulus"], MODEL["shear_modulus"],
                                        MODEL["poisson_ratio"])
 M_KALKER = MODEL["kalker_table"]
@@ -223,6 +226,14 @@ PROBE_GRID = 2
 #: and the force of a piece changes by its weight's slope (1 over the untouched stretch's length,
 #: ~1 mm) times this, 1e-6 of its load, when two distinct points were so close (at a fold).
 SAME_POINT = 1e-9
+
+#: A piece's search from its geometric guess ends as soon as a Newton iterate lies within this
+#: [m] of the warm solve's points, with a Newton step shorter than it (``model[M_REACH]``,
+#: :func:`_own_contact`; :func:`railstab.contact.kernels.local_problem.newton_ws`, "Reach"): from
+#: there Newton's iteration converges to the warm point (its error squares at each step, ~160 e^2
+#: per metre measured on S1002/60E1: 1e-5 m, then 2e-8 m, then 6e-14 m), which the search would
+#: then end on and leave to the warm solve (SAME_POINT).
+SEARCH_REACH = 1e-5
 
 #: Status of a profile piece whose local problem has no contact point on the piece
 #: (its contact is on a neighbouring piece); -1 is "not solved" (broad phase).
@@ -373,7 +384,10 @@ def _own_contact(k, w, state, model, omega, pairs, track, contacts):
     over the cut) the piece's own contact on its touched stretch may have appeared
     meanwhile, deeper.  A short search from the geometric guess, with a fresh
     tangential history; the solution with the larger weighted normal force w N is
-    kept, so the load changes continuously when the point changes.
+    kept, so the load changes continuously when the point changes.  With
+    ``model[M_REACH]`` (and ``M_KEEP_SAME``) the search ends as soon as its Newton
+    iterate has reached the warm solve's point (:data:`SEARCH_REACH`; status
+    ``REACHED``): the point it would end on, where the warm solve is kept.
 
     Returns
     -------
@@ -382,18 +396,24 @@ def _own_contact(k, w, state, model, omega, pairs, track, contacts):
     """
     pos, vel, q = state[ST_POS:ST_POS + 3], state[ST_VEL:ST_VEL + 3], unpack_rotation(state)
     pair, wheel, options = pairs.table[k], pairs.wheels[k], pairs.options
-    x = np.empty(4)
+    scratch = np.zeros(7 + 2 * L.HISTORY_SIZE + L.OUT_SIZE)  # one allocation for the search's arrays
+    x, zero = scratch[0:4], scratch[4:7]
     first_guess(pair, pos, q, x)
-    fresh = np.zeros(L.HISTORY_SIZE)
-    alt_trial = np.empty(L.HISTORY_SIZE)
-    alt_out = np.empty(L.OUT_SIZE)
-    zero = np.zeros(3)
+    fresh = scratch[7:7 + L.HISTORY_SIZE]
+    alt_trial = scratch[7 + L.HISTORY_SIZE:7 + 2 * L.HISTORY_SIZE]
+    alt_out = scratch[7 + 2 * L.HISTORY_SIZE:]
     max_iter, n_grid = options[L.O_MAX_ITER], options[L.O_NGRID]
     options[L.O_MAX_ITER], options[L.O_NGRID] = PROBE_MAX_ITER, PROBE_GRID
+    reach = model[M_KEEP_SAME] != 0.0 and model[M_REACH] != 0.0
+    if reach:  # the search ends where it reaches the warm point (status REACHED: kept below)
+        options[L.O_REACH] = SEARCH_REACH
+        for i in range(6):
+            options[L.O_REACH_POINT + i] = contacts.out[k, L.G_PA + i]
     alt = contact_step(Body(wheel, pos, q, vel, omega), _rail_body(track, pair, zero), x, options, pairs.law,
                        fresh, alt_trial, alt_out)
     options[L.O_MAX_ITER], options[L.O_NGRID] = max_iter, n_grid
-    if alt > L.PENETRATED:
+    options[L.O_REACH] = 0.0
+    if alt > L.PENETRATED:  # none found, or the warm point reached (REACHED)
         contacts.trial[k, L.H_BRANCH] = 1.0  # no other branch: held over the step (contact_wrench)
         return w
     if model[M_KEEP_SAME] != 0.0 and _distance(alt_out, contacts.out[k]) <= SAME_POINT:
@@ -716,7 +736,10 @@ def creep_wrench(wheel, rail, x, model, out, patch):
     pos, vel, omega = wheel.position, wheel.velocity, wheel.angular_velocity
     n = out[L.G_N:L.G_N + 3]
     p = out[L.F_POINT:L.F_POINT + 3]
-    t1, t2, zero = np.empty(3), np.empty(3), np.zeros(3)
+    vectors = np.empty(18)  # one allocation: t1, t2, a zero, the force, its moment, its arm
+    t1, t2, zero, f, m, arm = (vectors[0:3], vectors[3:6], vectors[6:9], vectors[9:12], vectors[12:15],
+                               vectors[15:18])
+    zero[:] = 0.0
     contact_frame(n, t1, t2)
     xi_x, xi_y, spin = creepages_kernel(BodyMotion(vel, omega, pos), BodyMotion(zero, zero, zero),
                                         ContactFrame(out[L.G_PA:L.G_PA + 3], n, t1, t2), model[M_SPEED])
@@ -728,14 +751,13 @@ def creep_wrench(wheel, rail, x, model, out, patch):
     fx, fy, mz = law_forces(int(model[M_CREEP_LAW]), Creepage(xi_x, xi_y, spin),
                             Patch(out[L.F_FN], a, b, f11, f22, f23, f33), model[M_MU], model[M_SPEED],
                             model[M_CREEP_OPT:M_CREEP_OPT + 4])
-    f = np.empty(3)
     for i in range(3):
         f[i] = fx * t1[i] + fy * t2[i]
         out[L.F_FT + i] = f[i]
         out[L.F_FORCE_A + i] += f[i]
         out[L.F_FORCE_B + i] -= f[i]
-    m = np.empty(3)
-    cross(p - pos, f, m)
+        arm[i] = p[i] - pos[i]
+    cross(arm, f, m)
     for i in range(3):
         out[L.F_MOMENT_A + i] += m[i] + mz * n[i]
     out[L.F_STICK] = -1.0

@@ -61,10 +61,11 @@ class MasterLinks(NamedTuple):
     log, [1] 1 when :func:`railstab.dynamics.multibody_kernels.integrate` has it written
     only at the evaluations it records (the first of each recorded step; the default),
     0 at every evaluation (each Runge-Kutta stage; kept to measure what that costs);
-    rules (3,): the rules of :func:`begin_stage`, [0] 1 when the pieces' branches
+    rules (4,): the rules of :func:`begin_stage`, [0] 1 when the pieces' branches
     are held within a step, [1] 1 when the stages' Newton starts are extrapolated from
     the committed coordinates, [2] 1 when a piece's search that ends on its warm point
-    keeps the warm solve (0, 1, 1: the default, :data:`railstab.dynamics.master_links.RULES`).
+    keeps the warm solve, [3] 1 when that search ends as soon as it reaches the warm
+    point (0, 1, 1, 1: the default, :data:`railstab.dynamics.master_links.RULES`).
     """
 
     body: np.ndarray
@@ -97,7 +98,7 @@ def no_master_links() -> MasterLinks:
                        np.eye(3), np.zeros((0, 4)), np.zeros((0, L.HISTORY_SIZE)), np.zeros((0, L.HISTORY_SIZE)),
                        np.zeros((0, L.OUT_SIZE)), np.zeros(0, dtype=np.int64), np.zeros((0, K.PATCH.size)),
                        np.zeros(K.MODEL.size), np.zeros((0, 2), dtype=np.int64), np.zeros(2),
-                       np.zeros(K.STATE_SIZE), np.ones(2), np.zeros(3))
+                       np.zeros(K.STATE_SIZE), np.ones(2), np.zeros(4))
 
 
 @njit(cache=True)
@@ -208,11 +209,14 @@ def begin_stage(master, fraction, first):
     right-hand side is smooth within each step, as the Runge-Kutta order needs.  With
     ``rules[2]`` a piece's search that ends on the point of its warm solve keeps the
     warm solve with its history (``M_KEEP_SAME``: the same point within the solver's
-    tolerance, and the history's steps keep the Newton predictor going).
+    tolerance, and the history's steps keep the Newton predictor going).  With ``rules[3]``
+    (and ``rules[2]``) that search ends as soon as its Newton iterate has reached the warm
+    point (``M_REACH``, :data:`railstab.dynamics.kernel.SEARCH_REACH`).
     """
     master.options[L.O_STAGE] = fraction if master.rules[1] > 0.0 else 0.0
     master.model[K.M_HOLD_BRANCH] = 1.0 if master.rules[0] > 0.0 and not first else 0.0
     master.model[K.M_KEEP_SAME] = master.rules[2]
+    master.model[K.M_REACH] = master.rules[3]
 
 
 @njit(cache=True)

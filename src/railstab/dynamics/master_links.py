@@ -41,8 +41,8 @@ MM = 1e-3
 #: wheelset's: departs from the exact S1002 by < 1e-6 m, against ~1e-4 m of approach).
 SURFACE_STEP = 0.5 * MM
 #: The stage rules a link starts with (``MasterLinks.rules``, :func:`set_savings`): branches
-#: searched at every stage, stage starts and the kept warm point on.
-RULES = (0.0, 1.0, 1.0)
+#: searched at every stage, stage starts, the kept warm point and the searches' reach on.
+RULES = (0.0, 1.0, 1.0, 1.0)
 #: The rails reach this far beyond the vehicle's wheelsets along x [m] (the rails stand in
 #: the vehicle frame, the wheels stay near their nominal x).
 RAIL_REACH = 5.0
@@ -134,7 +134,8 @@ def reset(master: MasterLinks) -> None:
 
 
 def set_savings(master: MasterLinks, *, finer_angles: bool = True, output_log: bool = True,
-                step_branches: bool = False, stage_starts: bool = True, same_point: bool = True) -> None:
+                step_branches: bool = False, stage_starts: bool = True, same_point: bool = True,
+                search_reach: bool = True) -> None:
     """Switch the link's savings on (the default; ``step_branches`` off) or off, to measure what they save.
 
     ``finer_angles``: the broad phase's normals' test goes on to its finer angle tables
@@ -146,7 +147,11 @@ def set_savings(master: MasterLinks, *, finer_angles: bool = True, output_log: b
     to the stage (else from the previous stage's solution extrapolated by a whole step);
     ``same_point``: a piece's search from its geometric guess that ends on the point of
     its warm solve (within :data:`railstab.dynamics.kernel.SAME_POINT`) keeps the warm
-    solve and its history, so its next solves keep their predicted starts.
+    solve and its history, so its next solves keep their predicted starts;
+    ``search_reach`` (with ``same_point``): that search ends as soon as its Newton iterate
+    lies within :data:`railstab.dynamics.kernel.SEARCH_REACH` of the warm solve's points
+    with a Newton step shorter than that, from where it converges to the warm point (the
+    rest of its iterations, its classification and its forces are not computed).
     None of these changes a force beyond the local solver's tolerance.
     ``step_branches``: the pieces search from their geometric guesses only at a step's
     first evaluation and keep their branches at its other stages
@@ -161,5 +166,5 @@ def set_savings(master: MasterLinks, *, finer_angles: bool = True, output_log: b
     master.table[:, K.P_ENVELOPE + B.E_FINE_ON] = np.where(
         master.table[:, K.P_ENVELOPE + B.E_ON] > 0.0, 1.0 if finer_angles else 0.0, 0.0)
     master.logging[1] = 1.0 if output_log else 0.0
-    master.rules[:] = [float(step_branches), float(stage_starts), float(same_point)]
+    master.rules[:] = [float(step_branches), float(stage_starts), float(same_point), float(search_reach)]
     begin_stage(master, 1.0, True)

@@ -65,6 +65,11 @@ class Solver(NamedTuple):
         Tolerance band of the parameter ranges [-] (parameter units).
     n_grid : int
         Samples per surface coordinate of the geometric first guess.
+    reach : float
+        r > 0: the solve ends once a Newton iterate is within r [m] of the known solution
+        ``target`` (status ``REACHED``, :func:`~railstab.contact.kernels.local_problem.newton_ws`); 0: off.
+    target : ndarray (6,)
+        That solution's points on A and on B, world [m] (a view of the options record).
     """
 
     frozen: np.ndarray
@@ -73,6 +78,8 @@ class Solver(NamedTuple):
     trust: float
     band: float
     n_grid: int
+    reach: float
+    target: np.ndarray
 
 
 @njit(cache=True)
@@ -82,7 +89,8 @@ def solver_settings(options):
     for k in range(4):
         frozen[k] = options[L.O_FROZEN + k] != 0.0
     return Solver(frozen, options[L.O_TOL], int(options[L.O_MAX_ITER]), options[L.O_TRUST],
-                  options[L.O_BAND], int(options[L.O_NGRID]))
+                  options[L.O_BAND], int(options[L.O_NGRID]), options[L.O_REACH],
+                  options[L.O_REACH_POINT:L.O_REACH_POINT + 6])
 
 
 class Workspace(NamedTuple):
@@ -91,12 +99,15 @@ class Workspace(NamedTuple):
     ``rows`` (3, 6, 3): body-frame rows, then the world rows (point, two tangents, three
     second derivatives) of A and of B at the iterate — left at the solution for the
     tangential law; ``mats`` (4, 4, 4): Hessian, scaled Hessian,
-    its eigenvectors, a copy for the factorisation; ``vec3`` (4, 3): normals of A and
-    B, contact normal, gap vector; ``vec4`` (6, 4): gradient, scaled gradient,
-    tangent scales, eigenvalues, scaled step, last accepted iterate; ``c`` (6,):
-    scratch of the surface evaluation; ``perm`` (4,): pivots.  Blocks rather than
-    one field per array: the solver takes its views once per call (every field read
-    of a named tuple takes a reference, which costs time in a warm solve of ~3 us).
+    its eigenvectors, a copy for the factorisation; ``vec3`` (7, 3): normals of A and
+    B, contact normal, gap vector, three spare rows (the contact law's point velocities
+    after the solve); ``vec4`` (9, 4): gradient, scaled gradient, tangent scales,
+    eigenvalues, scaled step, last accepted iterate, [6, 0] 1 when the last Newton
+    iteration ended on the known solution of ``Solver.reach``, the solve's start, the
+    penetrated search's start; ``c`` (6,): scratch of the surface evaluation; ``perm``
+    (4,): pivots.  Blocks rather than one field per array: the solver takes its views
+    once per call (every field read of a named tuple takes a reference, which costs time
+    in a warm solve of ~3 us); the float blocks are views of one array (one allocation).
     """
 
     rows: np.ndarray
@@ -110,5 +121,7 @@ class Workspace(NamedTuple):
 @njit(cache=True)
 def make_workspace():
     """A fresh :class:`Workspace`."""
-    return Workspace(np.empty((3, 6, 3)), np.empty((4, 4, 4)), np.empty((4, 3)), np.empty((6, 4)),
-                     np.empty(6), np.empty(4, dtype=np.int64))
+    block = np.empty(54 + 64 + 21 + 36 + 6)
+    return Workspace(block[0:54].reshape((3, 6, 3)), block[54:118].reshape((4, 4, 4)),
+                     block[118:139].reshape((7, 3)), block[139:175].reshape((9, 4)), block[175:181],
+                     np.empty(4, dtype=np.int64))

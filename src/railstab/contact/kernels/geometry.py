@@ -194,10 +194,15 @@ def surface_world(surface, position, rotation, u1, u2, body, rows, c):
     ``body`` is a (6, 3) scratch array, ``rows`` the (6, 3) output.
     """
     surface_body(surface, u1, u2, body, c)
+    # the rotation and each body row read once into locals (stores to ``rows`` could alias them)
+    r00, r01, r02 = rotation[0, 0], rotation[0, 1], rotation[0, 2]
+    r10, r11, r12 = rotation[1, 0], rotation[1, 1], rotation[1, 2]
+    r20, r21, r22 = rotation[2, 0], rotation[2, 1], rotation[2, 2]
     for r in range(6):
-        for i in range(3):
-            rows[r, i] = (rotation[i, 0] * body[r, 0] + rotation[i, 1] * body[r, 1]
-                          + rotation[i, 2] * body[r, 2])
+        b0, b1, b2 = body[r, 0], body[r, 1], body[r, 2]
+        rows[r, 0] = r00 * b0 + r01 * b1 + r02 * b2
+        rows[r, 1] = r10 * b0 + r11 * b1 + r12 * b2
+        rows[r, 2] = r20 * b0 + r21 * b1 + r22 * b2
     for i in range(3):
         rows[0, i] += position[i]
 

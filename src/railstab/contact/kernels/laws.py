@@ -275,14 +275,15 @@ def contact_step(a, b, x, options, law, history_in, history_out, out):
     n_old = history_in[L.H_NORMAL:L.H_NORMAL + 3]
     if was_in_contact and n[0] * n_old[0] + n[1] * n_old[1] + n[2] * n_old[2] < 0.0:
         return L.NORMAL_FLIPPED
-    vrel = _relative_velocity(vel_a, omega_a, pos_a, vel_b, omega_b, pos_b, out)
+    vrel = _relative_velocity(vel_a, omega_a, pos_a, vel_b, omega_b, pos_b, out, ws.vec3[4:7])
     gap_rate = vrel[0] * n[0] + vrel[1] * n[1] + vrel[2] * n[2]
     fn = normal_force(out[L.G_GAP], gap_rate, law)
     out[L.F_GN_RATE] = gap_rate
     _reset_history(x, n, ra, rb, history_out)
     if fn <= 0.0:
         return status
-    vectors = np.zeros((3, 3))
+    vectors = ws.vec3[0:3]  # the solver's normals and gap, free after the solve
+    vectors[:, :] = 0.0
     gt, ft, store = vectors[0], vectors[1], vectors[2]
     if was_in_contact:
         tangential_gap(a, b, (ra, rb), x, n, history_in, int(law[L.L_TANGENT_GAP]), gt)
@@ -296,9 +297,9 @@ def contact_step(a, b, x, options, law, history_in, history_out, out):
 
 
 @njit(cache=True)
-def _relative_velocity(vel_a, omega_a, pos_a, vel_b, omega_b, pos_b, out):
-    """v_A(p_A) - v_B(p_B) of the material contact points [m/s]; F_POINT written too."""
-    velocities = np.empty((3, 3))
+def _relative_velocity(vel_a, omega_a, pos_a, vel_b, omega_b, pos_b, out, velocities):
+    """v_A(p_A) - v_B(p_B) of the material contact points [m/s] (row 2 of the scratch
+    ``velocities`` (3, 3), returned); F_POINT written too."""
     va, vb, vrel = velocities[0], velocities[1], velocities[2]
     _point_velocity(vel_a, omega_a, pos_a, out[L.G_PA:L.G_PA + 3], va)
     _point_velocity(vel_b, omega_b, pos_b, out[L.G_PB:L.G_PB + 3], vb)

@@ -48,7 +48,10 @@ O_WARM = 5         #: 1 = try the coordinates given as warm start first
 O_FROZEN = 6       #: 4 slots (6..9): 1 = coordinate kept at its given value
 O_PREDICT = 10     #: 1 = contact steps start from x extrapolated over the last committed steps
 O_STAGE = 11       #: 0: that start from the warm x; c in (0, 1]: from the committed x, c of a step on
-OPTIONS_SIZE = 12
+O_REACH = 12       #: r > 0: the solve ends (status REACHED) once a Newton iterate is within r [m] of a known
+                   #: solution (O_REACH_POINT) and its Newton step is below r; 0: off
+O_REACH_POINT = 13  #: 6 slots (13..18): that solution's points on A and on B, world [m]
+OPTIONS_SIZE = 19
 
 # --- geometric output of the local solve ----------------------------------
 G_PA = 0           #: 3 slots: contact point on A, world [m]
@@ -133,6 +136,7 @@ INTERSECTION = 4           #: stuck on the intersection curve (W ≈ 0): no pene
 INVALID_INPUT = 5          #: NaN/inf in poses, coordinates or surfaces
 NOT_A_CONTACT = 6          #: a stationary point, but normals not opposed
 NORMAL_FLIPPED = 7         #: normal reversed with respect to the last step (cut the step)
+REACHED = 8                #: an iterate reached the known solution of ``O_REACH``: not solved further
 
 STATUS_NAMES = {
     SEPARATED: "separated",
@@ -143,4 +147,5 @@ STATUS_NAMES = {
     INVALID_INPUT: "invalid_input",
     NOT_A_CONTACT: "not_a_contact",
     NORMAL_FLIPPED: "normal_flipped",
+    REACHED: "reached",
 }

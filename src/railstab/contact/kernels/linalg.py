@@ -166,7 +166,14 @@ def symmetric_solve_inertia(a, b, perm):
                 a[i, j] -= f * a[k, j]
             b[i] -= f * b[k]
     back_substitute(a, b)
-    tmp = b.copy()
-    for k in range(n):
-        b[perm[k]] = tmp[k]
+    if n == 4:  # the local problem's size: the permutation undone without a temporary array
+        b0, b1, b2, b3 = b[0], b[1], b[2], b[3]
+        b[perm[0]] = b0
+        b[perm[1]] = b1
+        b[perm[2]] = b2
+        b[perm[3]] = b3
+    else:
+        tmp = b.copy()
+        for k in range(n):
+            b[perm[k]] = tmp[k]
     return nneg

@@ -240,16 +240,29 @@ def newton_ws(a, b, x, solver, mode, ws):
     int
         Iterations used, negative when not converged, 0 when the iterate left the
         parameter ranges by more than 10 trust radii (no solution in range).
+
+    Notes
+    -----
+    Reach.  With ``solver.reach`` = r > 0 (not in ``MODE_SEPARATED``) the iteration
+    ends, ``ws.vec4[6, 0]`` set to 1, at an iterate whose points on A and B lie within
+    r of ``solver.target`` (a known solution's) where the step is a Newton step of
+    length <= r and at least two iterations are left: from there the iteration is
+    Newton's on a non-degenerate solution and converges to it within them (the error
+    squares at each step; measured on the wheel-rail pieces, e_(k+1) ~ 160 e_k^2 per
+    metre: 1e-5 m -> 2e-8 m, below the quadratic test's sqrt(tol size)).
     """
     # the records are unpacked once: reading a field of a named tuple takes a reference
     # (an atomic count update), too many inside the iteration
     sa, pos_a, rot_a, sb, pos_b, rot_b = a.surface, a.position, a.rotation, b.surface, b.position, b.rotation
     frozen, tol, max_iter, trust = solver.frozen, solver.tol, solver.max_iter, solver.trust
+    reach, goal = solver.reach, solver.target
     rows, mats, vec3, vec4, c, perm = ws
     body, ra, rb = rows[0], rows[1], rows[2]
     na, nb, m, g = vec3[0], vec3[1], vec3[2], vec3[3]
     h, hs, v, work = mats[0], mats[1], mats[2], mats[3]
     r, rs, d, w, y, x_accepted = vec4[0], vec4[1], vec4[2], vec4[3], vec4[4], vec4[5]
+    vec4[6, 0] = 0.0
+    reaching = reach > 0.0 and mode != MODE_SEPARATED
     nfree = count_free(frozen)
     size = min(sa[L.S_SIZE], sb[L.S_SIZE])
     delta = trust
@@ -287,6 +300,9 @@ def newton_ws(a, b, x, solver, mode, ws):
             jacobi_eigh(hs, w, v)
             _modified_step((w, v, rs, y), (ra, rb, m, d), frozen, target, _PUSH * trust)
         ynorm = math.sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + y[3] * y[3])
+        if reaching and newton_step and it < max_iter - 1 and ynorm <= reach and _near(ra, rb, goal, reach):
+            vec4[6, 0] = 1.0
+            return it
         if mode == MODE_SEPARATED:
             if ynorm >= delta:
                 delta = min(2.0 * delta, trust)
@@ -309,6 +325,16 @@ def newton_ws(a, b, x, solver, mode, ws):
         if ynorm <= tol or (newton_step and ynorm * ynorm <= tol * size):
             return it
     return -max_iter
+
+
+@njit(cache=True)
+def _near(ra, rb, goal, reach):
+    """The points ra[0] (on A) and rb[0] (on B) each within ``reach`` [m] of ``goal``'s (6,)."""
+    da, db = 0.0, 0.0
+    for i in range(3):
+        da += (ra[0, i] - goal[i]) ** 2
+        db += (rb[0, i] - goal[3 + i]) ** 2
+    return da <= reach * reach and db <= reach * reach
 
 
 @njit(cache=True)
@@ -566,13 +592,19 @@ def _finite_header(surface):
 @njit(cache=True)
 def _penetrated_search(a, b, x, solver, geom, ws):
     """From a point of the intersection curve to the penetrated solution."""
-    x0 = x.copy()
-    it1 = common_normal_newton(a, b, x, solver)
+    x0 = ws.vec4[8]
+    x0[:] = x
+    it1 = common_normal_newton_ws(a, b, x, solver, ws)
+    if ws.vec4[6, 0] != 0.0:
+        geom[L.G_ITER] = abs(it1)
+        return L.REACHED
     if it1 < 0:
         x[:] = x0
     it2 = newton_ws(a, b, x, solver, MODE_PENETRATED, ws)
     status = L.NOT_CONVERGED if it2 != 0 else L.OUT_OF_RANGE
-    if it2 > 0:
+    if ws.vec4[6, 0] != 0.0:
+        status = L.REACHED
+    elif it2 > 0:
         status = classify_ws(a, b, x, solver, geom, ws)
     geom[L.G_ITER] = abs(it1) + abs(it2)
     return status
@@ -630,8 +662,10 @@ def solve_local_ws(a, b, x, options, geom, ws):
     Returns
     -------
     int
-        Status code (layout ``SEPARATED`` ... ``NOT_A_CONTACT``); success is
-        ``status <= PENETRATED``.  On failure ``x`` keeps the last iterate.
+        Status code (layout ``SEPARATED`` ... ``REACHED``); success is
+        ``status <= PENETRATED``.  On failure ``x`` keeps the last iterate.  ``REACHED``
+        (only with ``options[O_REACH]`` > 0): an iterate reached the known solution
+        ``O_REACH_POINT`` (:func:`newton_ws`, "Reach"); ``geom`` then holds only ``G_ITER``.
     """
     solver = solver_settings(options)
     geom[:] = np.nan
@@ -640,11 +674,15 @@ def solve_local_ws(a, b, x, options, geom, ws):
             and _finite(b.position) and _finite(a.rotation) and _finite(b.rotation) and _finite(options)):
         return L.INVALID_INPUT
     status = L.NOT_CONVERGED
-    x_start = x.copy()
+    x_start = ws.vec4[7]
+    x_start[:] = x
     used = 0
     if options[L.O_WARM] != 0.0 and _finite(x):
         it = newton_ws(a, b, x, solver, MODE_AUTO, ws)
         used = abs(it)
+        if ws.vec4[6, 0] != 0.0:
+            geom[L.G_ITER] = used
+            return L.REACHED
         if it > 0:
             wrap_coordinates(a.surface, b.surface, x)
             status = classify_ws(a, b, x, solver, geom, ws)
@@ -653,6 +691,9 @@ def solve_local_ws(a, b, x, options, geom, ws):
             x[:] = x_start
             status = _penetrated_search(a, b, x, solver, geom, ws)
             used += int(geom[L.G_ITER])
+            if status == L.REACHED:
+                geom[L.G_ITER] = used
+                return status
             if status <= L.PENETRATED:
                 wrap_coordinates(a.surface, b.surface, x)
     if status > L.PENETRATED:
@@ -668,25 +709,24 @@ def solve_local_ws(a, b, x, options, geom, ws):
 def _normal_derivatives(surface, rows, n, dn):
     """Derivatives n,1 and n,2 of the outward unit normal (rows of ``dn``, (2, 3))."""
     sgn = surface[L.S_SIGN]
-    big = np.empty(3)
-    big[0] = rows[1, 1] * rows[2, 2] - rows[1, 2] * rows[2, 1]
-    big[1] = rows[1, 2] * rows[2, 0] - rows[1, 0] * rows[2, 2]
-    big[2] = rows[1, 0] * rows[2, 1] - rows[1, 1] * rows[2, 0]
-    norm = math.sqrt(_dot(big, big))
+    big0 = rows[1, 1] * rows[2, 2] - rows[1, 2] * rows[2, 1]
+    big1 = rows[1, 2] * rows[2, 0] - rows[1, 0] * rows[2, 2]
+    big2 = rows[1, 0] * rows[2, 1] - rows[1, 1] * rows[2, 0]
+    norm = math.sqrt(big0 * big0 + big1 * big1 + big2 * big2)
     for b in range(2):
         # N,b = Γ,1b x Γ,2 + Γ,1 x Γ,2b with Γ,11 = rows[3], Γ,12 = rows[4], Γ,22 = rows[5]
         r1b = 3 + b
         r2b = 4 + b
-        nb = np.empty(3)
-        nb[0] = (rows[r1b, 1] * rows[2, 2] - rows[r1b, 2] * rows[2, 1]
-                 + rows[1, 1] * rows[r2b, 2] - rows[1, 2] * rows[r2b, 1])
-        nb[1] = (rows[r1b, 2] * rows[2, 0] - rows[r1b, 0] * rows[2, 2]
-                 + rows[1, 2] * rows[r2b, 0] - rows[1, 0] * rows[r2b, 2])
-        nb[2] = (rows[r1b, 0] * rows[2, 1] - rows[r1b, 1] * rows[2, 0]
-                 + rows[1, 0] * rows[r2b, 1] - rows[1, 1] * rows[r2b, 0])
-        proj = _dot(n, nb) * sgn
-        for i in range(3):
-            dn[b, i] = (sgn * nb[i] - proj * n[i]) / norm
+        nb0 = (rows[r1b, 1] * rows[2, 2] - rows[r1b, 2] * rows[2, 1]
+               + rows[1, 1] * rows[r2b, 2] - rows[1, 2] * rows[r2b, 1])
+        nb1 = (rows[r1b, 2] * rows[2, 0] - rows[r1b, 0] * rows[2, 2]
+               + rows[1, 2] * rows[r2b, 0] - rows[1, 0] * rows[r2b, 2])
+        nb2 = (rows[r1b, 0] * rows[2, 1] - rows[r1b, 1] * rows[2, 0]
+               + rows[1, 0] * rows[r2b, 1] - rows[1, 1] * rows[r2b, 0])
+        proj = (n[0] * nb0 + n[1] * nb1 + n[2] * nb2) * sgn
+        dn[b, 0] = (sgn * nb0 - proj * n[0]) / norm
+        dn[b, 1] = (sgn * nb1 - proj * n[1]) / norm
+        dn[b, 2] = (sgn * nb2 - proj * n[2]) / norm
 
 
 @njit(cache=True)
@@ -726,6 +766,12 @@ def _common_normal_system(rp, rq, normal_p, g, s_p, freeq, f, jac):
 
 @njit(cache=True)
 def common_normal_newton(a, b, x, solver):
+    """:func:`common_normal_newton_ws` with its own workspace (same arguments, same result)."""
+    return common_normal_newton_ws(a, b, x, solver, make_workspace())
+
+
+@njit(cache=True)
+def common_normal_newton_ws(a, b, x, solver, ws):
     """Newton on the common-normal conditions, ``x`` in place (penetrated search).
 
     Notes
@@ -738,7 +784,9 @@ def common_normal_newton(a, b, x, solver):
     the penetrated solution; it is then polished by :func:`newton`.
 
     Parameters: as :func:`newton_ws` (``solver``: frozen coordinates, tolerance,
-    iteration limit, trust radius).
+    iteration limit, trust radius, reach; ``ws``: scratch, its ``vec4[6, 0]`` set to 1
+    when the iteration ended on ``solver.target``, as there: within ``solver.reach`` of
+    its points with a Newton step of at most that length).
 
     Returns
     -------
@@ -747,6 +795,8 @@ def common_normal_newton(a, b, x, solver):
         coordinates).
     """
     frozen, tol, max_iter, trust = solver.frozen, solver.tol, solver.max_iter, solver.trust
+    reach, goal = solver.reach, solver.target
+    ws.vec4[6, 0] = 0.0
     p_is_b = not (frozen[2] or frozen[3])
     if not p_is_b and (frozen[0] or frozen[1]):
         return -1
@@ -757,9 +807,10 @@ def common_normal_newton(a, b, x, solver):
     s_p = -1.0 if p_is_b else 1.0
     freeq = np.empty(2, dtype=np.bool_)
     freeq[0], freeq[1] = not frozen[iq], not frozen[iq + 1]
-    body, rp, rq, c = np.empty((6, 3)), np.empty((6, 3)), np.empty((6, 3)), np.empty(6)
-    n_p, g, f, dx = np.empty(3), np.empty(3), np.empty(4), np.empty(4)
-    dn_p, jac, d = np.empty((2, 3)), np.empty((4, 4)), np.empty(4)
+    body, rp, rq, c = ws.rows[0], ws.rows[1], ws.rows[2], ws.c
+    vec3, vec4 = ws.vec3, ws.vec4
+    n_p, g, f, dx = vec3[0], vec3[1], vec4[0], vec4[1]
+    dn_p, jac, d = vec3[2:4], ws.mats[0], vec4[2]
     for it in range(1, max_iter + 1):
         surface_world(sp, pos_p, rot_p, x[ip], x[ip + 1], body, rp, c)
         surface_world(sq, pos_q, rot_q, x[iq], x[iq + 1], body, rq, c)
@@ -776,6 +827,10 @@ def common_normal_newton(a, b, x, solver):
             d[k] = math.sqrt(_rowrow(rp, 1 + k, rp, 1 + k))
             d[2 + k] = math.sqrt(_rowrow(rq, 1 + k, rq, 1 + k)) if freeq[k] else 0.0
         ynorm = math.sqrt(sum_sq_scaled(dx, d))
+        if (reach > 0.0 and it < max_iter - 1 and ynorm <= reach
+                and (_near(rq, rp, goal, reach) if p_is_b else _near(rp, rq, goal, reach))):
+            vec4[6, 0] = 1.0
+            return it
         scale = min(1.0, trust / ynorm) if ynorm > 0.0 else 1.0
         x[ip] += scale * dx[0]
         x[ip + 1] += scale * dx[1]
