@@ -67,9 +67,11 @@ class Solver(NamedTuple):
         Samples per surface coordinate of the geometric first guess.
     reach : float
         r > 0: the solve ends once a Newton iterate is within r [m] of the known solution
-        ``target`` (status ``REACHED``, :func:`~railstab.contact.kernels.local_problem.newton_ws`); 0: off.
+        ``target`` (status ``REACHED``, :func:`~railstab.contact.kernels.local_problem.newton_ws`);
+        0 (the default): off.
     target : ndarray (6,)
-        That solution's points on A and on B, world [m] (a view of the options record).
+        That solution's points on A and on B, world [m] (a view of the options record; not
+        read while ``reach`` is 0).
     """
 
     frozen: np.ndarray
@@ -78,8 +80,8 @@ class Solver(NamedTuple):
     trust: float
     band: float
     n_grid: int
-    reach: float
-    target: np.ndarray
+    reach: float = 0.0
+    target: np.ndarray = np.zeros(6)
 
 
 @njit(cache=True)
