@@ -35,6 +35,9 @@ def jacobi_eigh(a, w, v, max_sweeps=30):
     n = 4 a handful of sweeps reach machine precision.
     """
     n = a.shape[0]
+    if n == 4:  # the local problem's size: the same rotations with loops of known length (unrolled)
+        _jacobi4(a, w, v, max_sweeps)
+        return
     for i in range(n):
         for j in range(n):
             v[i, j] = 1.0 if i == j else 0.0
@@ -54,6 +57,52 @@ def jacobi_eigh(a, w, v, max_sweeps=30):
     for i in range(n):
         w[i] = a[i, i]
     _sort_ascending(w, v)
+
+
+@njit(cache=True)
+def _jacobi4(a, w, v, max_sweeps):
+    """:func:`jacobi_eigh` of a 4 x 4 matrix: the same sweeps, rotations and order of operations
+    (the same result to the bit), the loops' length a constant."""
+    for i in range(4):
+        for j in range(4):
+            v[i, j] = 1.0 if i == j else 0.0
+    for _ in range(max_sweeps):
+        off = 0.0
+        scale = 0.0
+        for i in range(4):
+            scale += a[i, i] * a[i, i]
+            for j in range(i + 1, 4):
+                off += a[i, j] * a[i, j]
+        if off <= 1e-30 * scale or off == 0.0:
+            break
+        for p in range(4):
+            for q in range(p + 1, 4):
+                if a[p, q] != 0.0:
+                    _rotate4(a, v, p, q)
+    for i in range(4):
+        w[i] = a[i, i]
+    _sort_ascending(w, v)
+
+
+@njit(cache=True)
+def _rotate4(a, v, p, q):
+    """:func:`_rotate` of a 4 x 4 matrix (loops of constant length)."""
+    theta = (a[q, q] - a[p, p]) / (2.0 * a[p, q])
+    t = (1.0 if theta >= 0.0 else -1.0) / (abs(theta) + math.sqrt(theta * theta + 1.0))
+    c = 1.0 / math.sqrt(t * t + 1.0)
+    s = t * c
+    for k in range(4):
+        akp, akq = a[k, p], a[k, q]
+        a[k, p] = c * akp - s * akq
+        a[k, q] = s * akp + c * akq
+    for k in range(4):
+        apk, aqk = a[p, k], a[q, k]
+        a[p, k] = c * apk - s * aqk
+        a[q, k] = s * apk + c * aqk
+    for k in range(4):
+        vkp, vkq = v[k, p], v[k, q]
+        v[k, p] = c * vkp - s * vkq
+        v[k, q] = s * vkp + c * vkq
 
 
 @njit(cache=True)
