@@ -187,6 +187,8 @@ def symmetric_solve_inertia(a, b, perm):
     caller falls back to :func:`jacobi_eigh`.
     """
     n = a.shape[0]
+    if n == 4:  # the local problem's size: the same elimination with loops of known length
+        return _symmetric_solve_inertia4(a, b, perm)
     scale = 0.0
     for i in range(n):
         perm[i] = i
@@ -215,14 +217,52 @@ def symmetric_solve_inertia(a, b, perm):
                 a[i, j] -= f * a[k, j]
             b[i] -= f * b[k]
     back_substitute(a, b)
-    if n == 4:  # the local problem's size: the permutation undone without a temporary array
-        b0, b1, b2, b3 = b[0], b[1], b[2], b[3]
-        b[perm[0]] = b0
-        b[perm[1]] = b1
-        b[perm[2]] = b2
-        b[perm[3]] = b3
-    else:
-        tmp = b.copy()
-        for k in range(n):
-            b[perm[k]] = tmp[k]
+    tmp = b.copy()
+    for k in range(n):
+        b[perm[k]] = tmp[k]
+    return nneg
+
+
+@njit(cache=True)
+def _symmetric_solve_inertia4(a, b, perm):
+    """:func:`symmetric_solve_inertia` of a 4 x 4 system: the same pivots and operations in the same
+    order (the same result to the bit), the loops' length a constant and the permutation undone
+    without a temporary array."""
+    scale = 0.0
+    for i in range(4):
+        perm[i] = i
+        scale = max(scale, abs(a[i, i]))
+    nneg = 0
+    for k in range(4):
+        p = k
+        for i in range(k + 1, 4):
+            if abs(a[i, i]) > abs(a[p, p]):
+                p = i
+        if p != k:
+            for j in range(4):
+                a[k, j], a[p, j] = a[p, j], a[k, j]
+            for j in range(4):
+                a[j, k], a[j, p] = a[j, p], a[j, k]
+            b[k], b[p] = b[p], b[k]
+            perm[k], perm[p] = perm[p], perm[k]
+        d = a[k, k]
+        if not abs(d) > 1e-14 * scale:
+            return -1
+        if d < 0.0:
+            nneg += 1
+        for i in range(k + 1, 4):
+            f = a[i, k] / d
+            for j in range(k + 1, 4):
+                a[i, j] -= f * a[k, j]
+            b[i] -= f * b[k]
+    for k in range(3, -1, -1):  # back_substitute
+        s = b[k]
+        for j in range(k + 1, 4):
+            s -= a[k, j] * b[j]
+        b[k] = s / a[k, k]
+    b0, b1, b2, b3 = b[0], b[1], b[2], b[3]
+    b[perm[0]] = b0
+    b[perm[1]] = b1
+    b[perm[2]] = b2
+    b[perm[3]] = b3
     return nneg
