@@ -77,9 +77,9 @@ from numba import njit
 
 from railstab.contact.kernels import layout as L
 from railstab.contact.kernels import broad_phase as B
-from railstab.contact.kernels.bodies import Body
+from railstab.contact.kernels.bodies import Body, make_workspace
 from railstab.contact.kernels.curvature import relative_curvatures
-from railstab.contact.kernels.laws import contact_step
+from railstab.contact.kernels.laws import contact_step, contact_step_ws  # noqa: F401 (contact_step re-exported)
 from railstab.contact.kernels.linalg import cross
 from railstab.creep.hertz import hertz_ellipse_kernel
 from railstab.creep.kalker import creep_coefficients_kernel, kalker_coefficients_kernel
@@ -376,7 +376,7 @@ def piece_weight(t, pair, wheel):
 
 
 @njit(cache=True)
-def _own_contact(k, w, state, model, omega, pairs, track, contacts):
+def _own_contact(k, w, wheel_body, model, pairs, track, contacts, ws):
     """A piece whose contact point is on an untouched stretch: look for its own contact too.
 
     The local problem follows one point; on a piece whose point has moved onto an
@@ -389,12 +389,15 @@ def _own_contact(k, w, state, model, omega, pairs, track, contacts):
     iterate has reached the warm solve's point (:data:`SEARCH_REACH`; status
     ``REACHED``): the point it would end on, where the warm solve is kept.
 
+    ``wheel_body``: the piece's surface on the wheelset (:class:`Body`); ``ws``: the local
+    solver's scratch (:func:`railstab.contact.kernels.bodies.make_workspace`).
+
     Returns
     -------
     float
         The weight of the kept solution.
     """
-    pos, vel, q = state[ST_POS:ST_POS + 3], state[ST_VEL:ST_VEL + 3], unpack_rotation(state)
+    pos, q = wheel_body.position, wheel_body.rotation
     pair, wheel, options = pairs.table[k], pairs.wheels[k], pairs.options
     scratch = np.zeros(7 + 2 * L.HISTORY_SIZE + L.OUT_SIZE)  # one allocation for the search's arrays
     x, zero = scratch[0:4], scratch[4:7]
@@ -409,8 +412,8 @@ def _own_contact(k, w, state, model, omega, pairs, track, contacts):
         options[L.O_REACH] = SEARCH_REACH
         for i in range(6):
             options[L.O_REACH_POINT + i] = contacts.out[k, L.G_PA + i]
-    alt = contact_step(Body(wheel, pos, q, vel, omega), _rail_body(track, pair, zero), x, options, pairs.law,
-                       fresh, alt_trial, alt_out)
+    alt = contact_step_ws(wheel_body, _rail_body(track, pair, zero), x, options, pairs.law, (fresh, alt_trial),
+                          alt_out, ws)
     options[L.O_MAX_ITER], options[L.O_NGRID] = max_iter, n_grid
     options[L.O_REACH] = 0.0
     if alt > L.PENETRATED:  # none found, or the warm point reached (REACHED)
@@ -470,6 +473,12 @@ def first_guess(guess, pos, q, x):
 
 @njit(cache=True)
 def contact_wrench(state, omega, model, pairs, track, contacts, wrench):
+    """:func:`contact_wrench_ws` with its own scratch of the local solver (same arguments, same result)."""
+    contact_wrench_ws(state, omega, model, pairs, track, contacts, wrench, make_workspace())
+
+
+@njit(cache=True)
+def contact_wrench_ws(state, omega, model, pairs, track, contacts, wrench, ws):
     """Contact forces at the current state: every pair solved, forces summed.
 
     Parameters
@@ -495,6 +504,9 @@ def contact_wrench(state, omega, model, pairs, track, contacts, wrench):
         clearance bound proved it apart, :func:`_proven_clear`).
     wrench : Wrench
         Output: resultant contact force [N] and moment about the axle centre [N m].
+    ws : Workspace
+        Scratch of the local solves (:func:`railstab.contact.kernels.bodies.make_workspace`),
+        one for all pairs.
 
     Notes
     -----
@@ -547,8 +559,8 @@ def contact_wrench(state, omega, model, pairs, track, contacts, wrench):
             max_iter, n_grid = options[L.O_MAX_ITER], options[L.O_NGRID]
             options[L.O_MAX_ITER], options[L.O_NGRID] = PROBE_MAX_ITER, PROBE_GRID
         rail = _rail_body(track, table[k], zero)
-        status[k] = contact_step(wheel, rail, coords[k], options, pairs.law, contacts.history[k], trial[k],
-                                 pair_out[k])
+        status[k] = contact_step_ws(wheel, rail, coords[k], options, pairs.law, (contacts.history[k], trial[k]),
+                                    pair_out[k], ws)
         if probe:
             options[L.O_MAX_ITER], options[L.O_NGRID] = max_iter, n_grid
         if table[k, P_PIECE] != 0.0:
@@ -559,7 +571,7 @@ def contact_wrench(state, omega, model, pairs, track, contacts, wrench):
                 if not hold:
                     trial[k, L.H_BRANCH] = 0.0
                 if w < 1.0 and not (hold and contacts.history[k, L.H_BRANCH] != 0.0):
-                    w = _own_contact(k, w, state, model, omega, pairs, track, contacts)
+                    w = _own_contact(k, w, wheel, model, pairs, track, contacts, ws)
                 _scale_forces(pair_out[k], w)
         if model[M_TANGENTIAL] == TANGENTIAL_CREEP and pair_out[k, L.F_FN] > 0.0:
             creep_wrench(wheel, rail, coords[k], model, pair_out[k], contacts.patch[k])

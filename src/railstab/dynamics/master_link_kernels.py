@@ -35,6 +35,7 @@ import numpy as np
 from numba import njit
 
 from railstab.contact.kernels import layout as L
+from railstab.contact.kernels.bodies import make_workspace
 from railstab.creep.kinematics import creepages_kernel
 from railstab.creep.records import BodyMotion, ContactFrame
 from railstab.dynamics import kernel as K
@@ -172,13 +173,14 @@ def master_link_forces(master, bodies, work, speed, log):
     omega = np.empty(3)
     velocity = np.empty(3)
     wrench = Wrench(np.zeros(3), np.zeros(3))
+    ws = make_workspace()  # the local solver's scratch, for every pair of every wheelset
     outside = 0.0
     for w in range(master.body.shape[0]):
         i = master.body[w]
         _pose_into(work, i, speed, bodies.spin[i] * speed, state, omega)
         a, b = w * count, (w + 1) * count
         contacts = Contacts(coords[a:b], history[a:b], trial[a:b], out[a:b], status[a:b], patch[a:b])
-        K.contact_wrench(state, omega, model, Pairs(table, wheels, options, laws[w]), track, contacts, wrench)
+        K.contact_wrench_ws(state, omega, model, Pairs(table, wheels, options, laws[w]), track, contacts, wrench, ws)
         for k in range(3):
             work.forces[i, k] += wrench.force[k]
             work.moments[i, k] += wrench.torque[k]

@@ -257,11 +257,19 @@ def contact_step(a, b, x, options, law, history_in, history_out, out):
     int
         Status code; forces are zero unless ``status <= PENETRATED``.
     """
+    return contact_step_ws(a, b, x, options, law, (history_in, history_out), out, make_workspace())
+
+
+@njit(cache=True)
+def contact_step_ws(a, b, x, options, law, histories, out, ws):
+    """:func:`contact_step` on the scratch ``ws`` (:func:`~railstab.contact.kernels.bodies.make_workspace`,
+    reused from pair to pair: every array of it is written before it is read), ``histories`` =
+    (history_in, history_out); the same result."""
+    history_in, history_out = histories
     history_out[:] = history_in
     # fields read once (each read of a named-tuple field takes a reference)
     sa, pos_a, vel_a, omega_a = a.surface, a.position, a.velocity, a.angular_velocity
     sb, pos_b, vel_b, omega_b = b.surface, b.position, b.velocity, b.angular_velocity
-    ws = make_workspace()
     ra, rb = ws.rows[1], ws.rows[2]
     was_in_contact = history_in[L.H_VALID] != 0.0
     if was_in_contact and options[L.O_PREDICT] != 0.0:
