@@ -185,8 +185,10 @@ def critical_speed_vehicle_batch(config_dict: dict, columns: dict) -> dict:
     Where every varied field is a vehicle field that enters the equations linearly
     (suspension stiffness and damping, masses, inertias, one wheel-rail field: what
     :class:`railstab.linear.vehicle_batch.VehicleBatch` accepts), the designs are solved
-    together by :func:`railstab.linear.vehicle_batch.critical_speed_batch_vehicle` (exact:
-    the same first destabilising crossing as the design alone), and each unstable mode is
+    together by :func:`railstab.linear.vehicle_batch.critical_speed_batch_vehicle` (each
+    speed a Hopf point at which the design is shown stable just below, by a certificate or
+    its eigenvalues; an unstable window lower down, closed again before that speed, is not
+    looked for, while the design alone finds one where its scan steps into it), and each unstable mode is
     named from its eigenvector at the crossing (:func:`railstab.linear.vehicle_batch.crossing_shapes`,
     :func:`railstab.linear.vehicle_modes.mode_label`).  Every other case goes design by
     design through :func:`critical_speed_vehicle`: other fields, a wheel-rail field of a config
