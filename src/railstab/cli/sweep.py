@@ -41,7 +41,7 @@ def register(subparsers) -> None:
     sweep.add_argument("--analysis", default="critical-speed", metavar="NAME",
                        help=f"what to compute per design: {', '.join(available_analyses())}, or "
                        "package.module:function (default critical-speed, vectorised). On a config with a "
-                       "[vehicle] table critical-speed runs critical-speed-vehicle (batched, exact, where every "
+                       "[vehicle] table critical-speed runs critical-speed-vehicle (batched where every "
                        "field varied enters the equations linearly: stiffness, damping, mass, inertia, one "
                        "wheel-rail field), nonlinear and bifurcation run nonlinear-vehicle (a ramp-down of the "
                        "multibody model per design)")

@@ -373,13 +373,13 @@ register_evaluator(per_design(
 register_evaluator(per_design(
     critical_speed_vehicle, "critical-speed-vehicle", 0.05,
     "a vehicle's linear critical speed (scan + Newton on the crossing eigenvalue) and its unstable mode; "
-    "batched (exact) where the fields varied enter the equations linearly",
+    "batched where the fields varied enter the equations linearly",
     outputs=VEHICLE_OUTPUTS))
 #: The same analysis when its designs can be batched (:func:`for_designs`).
 VEHICLE_BATCHED = Evaluator(
     name="critical-speed-vehicle", batch=critical_speed_vehicle_batch, seconds_per_design=_constant(2e-4),
     vectorised=True, check=design_config, outputs=VEHICLE_OUTPUTS,
-    description="a vehicle's linear critical speed and its unstable mode, batched Hopf Newton (exact)")
+    description="a vehicle's linear critical speed and its unstable mode, by the batched Hopf Newton")
 
 
 def available_analyses() -> list[str]:
