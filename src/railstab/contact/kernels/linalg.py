@@ -35,9 +35,16 @@ def jacobi_eigh(a, w, v, max_sweeps=30):
     n = 4 a handful of sweeps reach machine precision.
     """
     n = a.shape[0]
-    if n == 4:  # the local problem's size: the same rotations with loops of known length (unrolled)
-        _jacobi4(a, w, v, max_sweeps)
-        return
+    if n == 4:  # the local problem's size: a constant the compiler unrolls the loops with
+        _jacobi_sweeps(a, w, v, max_sweeps, 4)
+    else:
+        _jacobi_sweeps(a, w, v, max_sweeps, n)
+
+
+@njit(cache=True, inline="always")
+def _jacobi_sweeps(a, w, v, max_sweeps, n):
+    """The sweeps of :func:`jacobi_eigh` on the n x n matrix ``a`` (inlined: a constant n gives
+    loops of known length, with the same operations in the same order)."""
     for i in range(n):
         for j in range(n):
             v[i, j] = 1.0 if i == j else 0.0
@@ -53,61 +60,15 @@ def jacobi_eigh(a, w, v, max_sweeps=30):
         for p in range(n):
             for q in range(p + 1, n):
                 if a[p, q] != 0.0:
-                    _rotate(a, v, p, q)
+                    _rotate(a, v, p, q, n)
     for i in range(n):
         w[i] = a[i, i]
     _sort_ascending(w, v)
 
 
-@njit(cache=True)
-def _jacobi4(a, w, v, max_sweeps):
-    """:func:`jacobi_eigh` of a 4 x 4 matrix: the same sweeps, rotations and order of operations
-    (the same result to the bit), the loops' length a constant."""
-    for i in range(4):
-        for j in range(4):
-            v[i, j] = 1.0 if i == j else 0.0
-    for _ in range(max_sweeps):
-        off = 0.0
-        scale = 0.0
-        for i in range(4):
-            scale += a[i, i] * a[i, i]
-            for j in range(i + 1, 4):
-                off += a[i, j] * a[i, j]
-        if off <= 1e-30 * scale or off == 0.0:
-            break
-        for p in range(4):
-            for q in range(p + 1, 4):
-                if a[p, q] != 0.0:
-                    _rotate4(a, v, p, q)
-    for i in range(4):
-        w[i] = a[i, i]
-    _sort_ascending(w, v)
-
-
-@njit(cache=True)
-def _rotate4(a, v, p, q):
-    """:func:`_rotate` of a 4 x 4 matrix (loops of constant length)."""
-    theta = (a[q, q] - a[p, p]) / (2.0 * a[p, q])
-    t = (1.0 if theta >= 0.0 else -1.0) / (abs(theta) + math.sqrt(theta * theta + 1.0))
-    c = 1.0 / math.sqrt(t * t + 1.0)
-    s = t * c
-    for k in range(4):
-        akp, akq = a[k, p], a[k, q]
-        a[k, p] = c * akp - s * akq
-        a[k, q] = s * akp + c * akq
-    for k in range(4):
-        apk, aqk = a[p, k], a[q, k]
-        a[p, k] = c * apk - s * aqk
-        a[q, k] = s * apk + c * aqk
-    for k in range(4):
-        vkp, vkq = v[k, p], v[k, q]
-        v[k, p] = c * vkp - s * vkq
-        v[k, q] = s * vkp + c * vkq
-
-
-@njit(cache=True)
-def _rotate(a, v, p, q):
-    n = a.shape[0]
+@njit(cache=True, inline="always")
+def _rotate(a, v, p, q, n):
+    """The Jacobi rotation that zeroes a[p, q], applied to ``a`` (both sides) and ``v``."""
     theta = (a[q, q] - a[p, p]) / (2.0 * a[p, q])
     t = (1.0 if theta >= 0.0 else -1.0) / (abs(theta) + math.sqrt(theta * theta + 1.0))
     c = 1.0 / math.sqrt(t * t + 1.0)
@@ -187,8 +148,28 @@ def symmetric_solve_inertia(a, b, perm):
     caller falls back to :func:`jacobi_eigh`.
     """
     n = a.shape[0]
-    if n == 4:  # the local problem's size: the same elimination with loops of known length
-        return _symmetric_solve_inertia4(a, b, perm)
+    if n == 4:  # the local problem's size: a constant the compiler unrolls the loops with
+        nneg = _symmetric_eliminate(a, b, perm, 4)
+        if nneg >= 0:  # P undone without a temporary array
+            b0, b1, b2, b3 = b[0], b[1], b[2], b[3]
+            b[perm[0]] = b0
+            b[perm[1]] = b1
+            b[perm[2]] = b2
+            b[perm[3]] = b3
+        return nneg
+    nneg = _symmetric_eliminate(a, b, perm, n)
+    if nneg >= 0:
+        tmp = b.copy()
+        for k in range(n):
+            b[perm[k]] = tmp[k]
+    return nneg
+
+
+@njit(cache=True, inline="always")
+def _symmetric_eliminate(a, b, perm, n):
+    """The elimination and back substitution of :func:`symmetric_solve_inertia` on n x n (inlined:
+    a constant n gives loops of known length, the same operations in the same order); x is
+    left permuted (P x).  Returns the number of negative pivots, -1 for a negligible one."""
     scale = 0.0
     for i in range(n):
         perm[i] = i
@@ -216,53 +197,9 @@ def symmetric_solve_inertia(a, b, perm):
             for j in range(k + 1, n):
                 a[i, j] -= f * a[k, j]
             b[i] -= f * b[k]
-    back_substitute(a, b)
-    tmp = b.copy()
-    for k in range(n):
-        b[perm[k]] = tmp[k]
-    return nneg
-
-
-@njit(cache=True)
-def _symmetric_solve_inertia4(a, b, perm):
-    """:func:`symmetric_solve_inertia` of a 4 x 4 system: the same pivots and operations in the same
-    order (the same result to the bit), the loops' length a constant and the permutation undone
-    without a temporary array."""
-    scale = 0.0
-    for i in range(4):
-        perm[i] = i
-        scale = max(scale, abs(a[i, i]))
-    nneg = 0
-    for k in range(4):
-        p = k
-        for i in range(k + 1, 4):
-            if abs(a[i, i]) > abs(a[p, p]):
-                p = i
-        if p != k:
-            for j in range(4):
-                a[k, j], a[p, j] = a[p, j], a[k, j]
-            for j in range(4):
-                a[j, k], a[j, p] = a[j, p], a[j, k]
-            b[k], b[p] = b[p], b[k]
-            perm[k], perm[p] = perm[p], perm[k]
-        d = a[k, k]
-        if not abs(d) > 1e-14 * scale:
-            return -1
-        if d < 0.0:
-            nneg += 1
-        for i in range(k + 1, 4):
-            f = a[i, k] / d
-            for j in range(k + 1, 4):
-                a[i, j] -= f * a[k, j]
-            b[i] -= f * b[k]
-    for k in range(3, -1, -1):  # back_substitute
-        s = b[k]
-        for j in range(k + 1, 4):
-            s -= a[k, j] * b[j]
-        b[k] = s / a[k, k]
-    b0, b1, b2, b3 = b[0], b[1], b[2], b[3]
-    b[perm[0]] = b0
-    b[perm[1]] = b1
-    b[perm[2]] = b2
-    b[perm[3]] = b3
+    for k in range(n - 1, -1, -1):  # back_substitute
+        total = b[k]
+        for j in range(k + 1, n):
+            total -= a[k, j] * b[j]
+        b[k] = total / a[k, k]
     return nneg
