@@ -79,7 +79,7 @@ from railstab.contact.kernels import layout as L
 from railstab.contact.kernels import broad_phase as B
 from railstab.contact.kernels.bodies import Body, make_workspace
 from railstab.contact.kernels.curvature import relative_curvatures
-from railstab.contact.kernels.laws import contact_step, contact_step_ws  # noqa: F401 (contact_step re-exported)
+from railstab.contact.kernels.laws import contact_step_ws
 from railstab.contact.kernels.linalg import cross
 from railstab.creep.hertz import hertz_ellipse_kernel
 from railstab.creep.kalker import creep_coefficients_kernel, kalker_coefficients_kernel
@@ -510,7 +510,7 @@ def contact_wrench_ws(state, omega, model, pairs, track, contacts, wrench, ws):
 
     Notes
     -----
-    Each pair is one call of :func:`railstab.contact.kernels.laws.contact_step`
+    Each pair is one call of :func:`railstab.contact.kernels.laws.contact_step_ws`
     (local problem, penalty normal law, Coulomb-penalty tangential law); with
     the creep law (``model[M_TANGENTIAL]``) the contact law has no tangential
     penalty and :func:`creep_wrench` adds the creep forces.

@@ -114,8 +114,7 @@ def mode_map_figure(frame, x: str, y: str, value: str = "critical_speed_m_s", mo
     index = np.full(names.shape, np.nan)
     for k, kind in enumerate(kinds):
         index[names == kind] = k
-    palette = _distinct_colours(len(kinds))
-    colours = [palette[k] for k in range(len(kinds))]
+    colours = _distinct_colours(len(kinds))
     fig, ax = new_figure(7.6, 4.8)
     ax.set_facecolor("0.85")
     if kinds:

@@ -211,14 +211,14 @@ def critical_speed_vehicle_batch(config_dict: dict, columns: dict) -> dict:
     speeds = np.full(size, np.nan)
     frequencies = np.full(size, np.nan)
     labels = np.full(size, "", dtype=object)
-    good = _valid_vehicle_designs(config_dict, names, values)
+    good = _valid_vehicle_designs(config_dict, config.vehicle, names, values)
     for start in range(0, size, VEHICLE_CHUNK):
         index = start + np.flatnonzero(good[start:start + VEHICLE_CHUNK])
         if index.size:
             try:
                 speeds[index], frequencies[index], _ = critical_speed_batch_vehicle(
                     batch, values[index], speed_min=config.analysis.speed_min, speed_max=config.analysis.speed_max)
-            except RailstabInputError:  # the chunk goes design by design (below)
+            except RailstabInputError:  # (the base has no critical speed in range) design by design, below
                 pass
     found = np.flatnonzero(np.isfinite(speeds))
     for start in range(0, found.size, VEHICLE_CHUNK):
@@ -247,7 +247,6 @@ def critical_speed_vehicle_batch(config_dict: dict, columns: dict) -> dict:
 def _vehicle_batch(config, names: list):
     """The :class:`~railstab.linear.vehicle_batch.VehicleBatch` of a vehicle config's varied ``names``,
     or None where they cannot be batched (see :func:`critical_speed_vehicle_batch`)."""
-    from railstab.linear.stability import critical_speed
     from railstab.linear.vehicle import system_of
     from railstab.linear.vehicle_batch import VehicleBatch
 
@@ -257,31 +256,36 @@ def _vehicle_batch(config, names: list):
     if not names or not all(name.startswith("vehicle.") for name in names) or (
             "profiles" in config.extra and any(f.startswith("wheel_rail.") for f in fields)):
         return None
-    model = system_of(config)
     try:
-        batch = VehicleBatch(model, fields)
-        # the batch starts from the base design's own crossing
-        critical_speed(model, method="newton", speed_min=config.analysis.speed_min,
-                       speed_max=config.analysis.speed_max, points=40)
+        return VehicleBatch(system_of(config), fields)
     except (RailstabInputError, ValueError, TypeError):
-        # a field that does not enter the equations linearly (or is no number: the design checks
-        # say so), or a base design without a critical speed in [analysis]
+        # a field that does not enter the equations linearly, or is no number (the design checks say so)
         return None
-    return batch
 
 
 def for_designs(evaluator: Evaluator, config, names: list) -> Evaluator:
     """The evaluator a sweep of ``names`` on ``config`` runs for ``evaluator``: the vehicle's linear
-    critical speed batched where its fields allow (:func:`critical_speed_vehicle_batch`), else as it is."""
-    if evaluator.name == "critical-speed-vehicle" and not evaluator.vectorised and config.vehicle is not None \
-            and _vehicle_batch(config, names) is not None:
-        return VEHICLE_BATCHED
-    return evaluator
+    critical speed batched where its fields allow (:func:`critical_speed_vehicle_batch`) and the base
+    design has a critical speed in ``[analysis]`` (the batch starts from its crossing; without one
+    every design goes alone, on Dask), else as it is."""
+    from railstab.linear.stability import NoCriticalSpeed, critical_speed
+
+    if evaluator.name != "critical-speed-vehicle" or evaluator.vectorised or config.vehicle is None:
+        return evaluator
+    batch = _vehicle_batch(config, names)
+    if batch is None:
+        return evaluator
+    try:
+        critical_speed(batch.model, method="newton", speed_min=config.analysis.speed_min,
+                       speed_max=config.analysis.speed_max, points=40)
+    except NoCriticalSpeed:
+        return evaluator
+    return VEHICLE_BATCHED
 
 
-def _valid_vehicle_designs(config_dict: dict, names: list, values: np.ndarray) -> np.ndarray:
+def _valid_vehicle_designs(config_dict: dict, vehicle, names: list, values: np.ndarray) -> np.ndarray:
     """Which designs (rows of ``values``) pass the config's field checks, as
-    :func:`~railstab.analysis.sweep.designs.design_config` makes them.
+    :func:`~railstab.analysis.sweep.designs.design_config` makes them (``vehicle``: the config's).
 
     Each value through its field's own checks, in array operations
     (:func:`railstab.params.vehicle.field_accepts`); a design with a value of 0 as well through
@@ -290,7 +294,6 @@ def _valid_vehicle_designs(config_dict: dict, names: list, values: np.ndarray) -
     """
     from railstab.params.vehicle import field_accepts
 
-    vehicle = design_config(config_dict, {}).vehicle
     good = np.ones(len(values), dtype=bool)
     for j, name in enumerate(names):
         good &= field_accepts(vehicle, name.removeprefix("vehicle."), values[:, j])

@@ -731,7 +731,7 @@ def _normal_derivatives(surface, rows, n, dn):
 
 @njit(cache=True)
 def _common_normal_system(rp, rq, normal_p, g, s_p, freeq, f, jac):
-    """Residual and Jacobian of the common-normal conditions (see common_normal_newton).
+    """Residual and Jacobian of the common-normal conditions (see common_normal_newton_ws).
 
     ``normal_p``: (n_P, its derivatives n_P,1 and n_P,2 as rows of a (2, 3) array).
     Unknown order: (p1, p2, q1, q2); equations: g·Γ_P,β (β = 1, 2) and
@@ -762,12 +762,6 @@ def _common_normal_system(rp, rq, normal_p, g, s_p, freeq, f, jac):
             for i in range(4):
                 jac[i, 2 + k] = 0.0
             jac[2 + k, 2 + k] = 1.0
-
-
-@njit(cache=True)
-def common_normal_newton(a, b, x, solver):
-    """:func:`common_normal_newton_ws` with its own workspace (same arguments, same result)."""
-    return common_normal_newton_ws(a, b, x, solver, make_workspace())
 
 
 @njit(cache=True)
