@@ -463,7 +463,7 @@ def _split_path(path: str, value) -> tuple:
     owner, dot, key = path.rpartition(".")
     key, bracket, index = key.partition("[")
     if not dot or not key:
-        raise RailstabInputError(f"--set vehicle.{path}", value,
+        raise RailstabInputError(f"vehicle.{path}", value,
                                  "vehicle.<body or element name>.<field>, or vehicle.wheel_rail.<field>")
     return owner, key, index.rstrip("]") if bracket else None
 
@@ -475,7 +475,7 @@ def _source_row(source: dict, owner: str) -> dict:
             if row.get("name") == owner:
                 return row
     names = [row.get("name") for t in ("bodies", "elements") for row in source.get(t, [])]
-    resolve_name(owner, dict.fromkeys([*names, "wheel_rail"]), "--set vehicle.")  # raises: owner is unknown
+    resolve_name(owner, dict.fromkeys([*names, "wheel_rail"]), "vehicle.")  # raises: owner is unknown
     raise AssertionError(owner)
 
 
